@@ -1,0 +1,55 @@
+cmake_minimum_required(VERSION 3.20)
+project(mist VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_EXPORT_COMPILE_COMMANDS ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(MIST_BUILD_TESTS "Build the test suite" ON)
+option(MIST_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+
+add_compile_options(-Wall -Wextra -Wswitch)
+# GCC 12 reports false -Wrestrict positives inside libstdc++'s std::string operator+ at -O2
+# and above (GCC bug 105329, fixed in GCC 13).
+if(CMAKE_CXX_COMPILER_ID STREQUAL "GNU" AND CMAKE_CXX_COMPILER_VERSION VERSION_LESS 13)
+  add_compile_options(-Wno-restrict)
+endif()
+if(MIST_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(PkgConfig REQUIRED)
+find_package(embree 3.13 REQUIRED)
+find_package(TBB REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Threads REQUIRED)
+# Debian's OpenImageIO CMake config points at a missing opencv4 include folder: use pkg-config.
+pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
+pkg_check_modules(CLI11 REQUIRED IMPORTED_TARGET CLI11)
+
+# ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
+file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
+add_library(mist_renderer STATIC ${MIST_RENDERER_SOURCES})
+target_include_directories(mist_renderer PUBLIC ${PROJECT_SOURCE_DIR})
+target_link_libraries(mist_renderer PUBLIC embree TBB::tbb PkgConfig::OIIO Threads::Threads)
+
+# ---- api: scene and settings formats, validation (shared by CLI and server). ----
+file(GLOB_RECURSE MIST_API_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/*.cpp)
+add_library(mist_api STATIC ${MIST_API_SOURCES})
+target_link_libraries(mist_api PUBLIC mist_renderer nlohmann_json::nlohmann_json)
+
+# ---- the mist executable: subcommands over api/ and renderer/. ----
+file(GLOB_RECURSE MIST_SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cpp)
+add_executable(mist ${MIST_SERVER_SOURCES})
+target_link_libraries(mist PRIVATE mist_api PkgConfig::CLI11)
+target_compile_definitions(mist PRIVATE MIST_VERSION="${PROJECT_VERSION}")
+
+if(MIST_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()

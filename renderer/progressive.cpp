@@ -1,0 +1,42 @@
+#include "renderer/progressive.h"
+
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <limits>
+
+namespace mist {
+
+RenderResult render_progressive(const Scene& scene, const RenderSettings& settings, Film& film,
+                                const RenderBudget& budget, RenderControl* control,
+                                const PassCallback& on_pass) {
+    using Clock = std::chrono::steady_clock;
+    const auto start = Clock::now();
+    const bool timed = budget.seconds > 0;
+    const uint32_t target = timed && budget.spp <= 1 ? std::numeric_limits<uint32_t>::max() : budget.spp;
+    RenderResult result;
+    uint32_t pass_spp = 1;
+    while (result.spp_done < target) {
+        uint32_t n = std::min(pass_spp, target - result.spp_done);
+        if (timed && result.spp_done > 0) {
+            const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+            const double remaining = budget.seconds - elapsed;
+            if (remaining <= 0) break;
+            const double per_spp = elapsed / double(result.spp_done);
+            const double fits = per_spp > 0 ? remaining / per_spp : double(n);
+            if (fits < 1.0) break;
+            n = uint32_t(std::min<double>(n, std::floor(fits)));
+        }
+        const PassStats pass = render_pass(scene, settings, film, result.spp_done, n, control);
+        result.stats += pass;
+        if (pass.canceled) break;
+        result.spp_done += n;
+        result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+        if (on_pass) on_pass(result.spp_done, result);
+        pass_spp = std::min(pass_spp * 2, kMaxPassSpp);
+    }
+    result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
+    return result;
+}
+
+}  // namespace mist

@@ -1,0 +1,111 @@
+#include "renderer/render.h"
+
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include <cmath>
+#include <mutex>
+
+#include "renderer/integrators/analytic_direct.h"
+#include "renderer/integrators/direct.h"
+#include "renderer/integrators/path_tracer.h"
+#include "renderer/integrators/raytracer.h"
+#include "renderer/util/fp_env.h"
+
+namespace mist {
+namespace {
+
+/// Adds a sample to `stats` unless it is not a finite, non-negative radiance, which is counted
+/// by kind and dropped (never written to an image).
+inline bool classify_sample(Rgb x, InvalidSampleCounts& invalid) {
+    bool nan = false, inf = false, negative = false;
+    for (int c = 0; c < 3; ++c) {
+        nan |= std::isnan(x[c]);
+        inf |= std::isinf(x[c]);
+        negative |= x[c] < 0;
+    }
+    if (nan) return ++invalid.nan, false;
+    if (inf) return ++invalid.inf, false;
+    if (negative) return ++invalid.negative, false;
+    return true;
+}
+
+template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
+PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& film, int x0,
+                      int y0, uint32_t first_sample, uint32_t sample_count) {
+    PassStats stats;
+    TraceCounters counters;
+    const IntegratorContext ctx{scene, settings, counters};
+    const int x1 = std::min(x0 + kTileSize, film.width()), y1 = std::min(y0 + kTileSize, film.height());
+    const bool aovs = film.has_technique_aovs();
+    for (int y = y0; y < y1; ++y) {
+        for (int x = x0; x < x1; ++x) {
+            const uint64_t pixel_index = uint64_t(y) * uint64_t(film.width()) + uint64_t(x);
+            PixelStats pass_pixel, pass_nee, pass_bsdf;
+            for (uint32_t s = first_sample; s < first_sample + sample_count; ++s) {
+                Sampler sampler(settings.seed, pixel_index, s);
+                const Vec2f offset = sampler.pixel_offset(settings.sampler, s);
+                const Ray ray = scene.camera.generate_ray(float(x) + offset.x, float(y) + offset.y);
+                const RadianceSample r = Li(ctx, ray, sampler);
+                ++stats.samples;
+                if (!classify_sample(r.L, stats.invalid)) continue;
+                pass_pixel.add(r.L);
+                if (aovs) {
+                    pass_nee.add(r.nee);
+                    pass_bsdf.add(r.bsdf);
+                }
+            }
+            film.pixel(x, y).merge(pass_pixel);
+            if (aovs) {
+                film.nee(x, y).merge(pass_nee);
+                film.bsdf(x, y).merge(pass_bsdf);
+            }
+        }
+    }
+    stats.rays = counters.rays;
+    return stats;
+}
+
+template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
+PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film& film,
+                       uint32_t first_sample, uint32_t sample_count, RenderControl* control) {
+    const int tiles_x = (film.width() + kTileSize - 1) / kTileSize;
+    const int tiles_y = (film.height() + kTileSize - 1) / kTileSize;
+    PassStats total;
+    std::mutex total_mutex;
+    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
+        FtzDazScope ftz;
+        PassStats local;
+        for (int t = r.begin(); t != r.end(); ++t) {
+            if (control && control->cancel.load(std::memory_order_relaxed)) {
+                local.canceled = true;
+                break;
+            }
+            local += render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
+                                     (t / tiles_x) * kTileSize, first_sample, sample_count);
+            if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
+        }
+        std::lock_guard lock(total_mutex);  // once per task, not per sample
+        total += local;
+    });
+    return total;
+}
+
+}  // namespace
+
+PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
+                      uint32_t first_sample, uint32_t sample_count, RenderControl* control) {
+    switch (settings.integrator) {
+        case IntegratorKind::Raytracer:
+            return render_tiles<raytracer_li>(scene, settings, film, first_sample, sample_count, control);
+        case IntegratorKind::AnalyticDirect:
+            return render_tiles<analytic_direct_li>(scene, settings, film, first_sample, sample_count, control);
+        case IntegratorKind::Direct:
+            return render_tiles<direct_li>(scene, settings, film, first_sample, sample_count, control);
+        case IntegratorKind::PathTracer:
+            return render_tiles<path_tracer_li>(scene, settings, film, first_sample, sample_count, control);
+    }
+    return {};
+}
+
+}  // namespace mist

@@ -1,0 +1,42 @@
+#pragma once
+// The parallel tile loop. A render is a sequence of passes; pass k adds samples
+// [first_sample, first_sample + sample_count) to every pixel of the film. Each sample's random
+// numbers depend only on (seed, pixel, sample index), and each pixel is rendered by one thread
+// in sample order, so a fixed seed gives the same image whatever the thread count.
+#include <atomic>
+#include <cstdint>
+
+#include "renderer/film/film.h"
+#include "renderer/render_settings.h"
+#include "renderer/scene/scene.h"
+
+namespace mist {
+
+struct PassStats {
+    uint64_t samples = 0;  ///< camera samples taken (valid or not)
+    uint64_t rays = 0;     ///< every ray traced: camera, bounce and shadow
+    InvalidSampleCounts invalid;
+    bool canceled = false;
+
+    void operator+=(const PassStats& o) {
+        samples += o.samples, rays += o.rays, invalid += o.invalid;
+        canceled = canceled || o.canceled;
+    }
+};
+
+/// Cooperative control of a running pass: `cancel` is polled once per tile; `tiles_done`
+/// counts finished tiles for progress reporting.
+struct RenderControl {
+    std::atomic<bool> cancel{false};
+    std::atomic<uint64_t> tiles_done{0};
+};
+
+inline constexpr int kTileSize = 16;
+
+/// Renders one pass into `film` using the calling thread's TBB arena (wrap the call in a
+/// tbb::task_arena to limit threads). On cancellation the film holds a partial pass; the
+/// returned stats say so.
+PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
+                      uint32_t first_sample, uint32_t sample_count, RenderControl* control = nullptr);
+
+}  // namespace mist

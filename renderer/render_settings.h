@@ -1,0 +1,41 @@
+#pragma once
+// Sampling settings of one render. Plain data; api/settings.cpp parses them from key=value
+// strings and JSON and documents every default. The defaults below are mist's own; the course
+// .test reader sets the course's defaults explicitly (see api/cse168_format.h).
+#include <cstdint>
+
+namespace mist {
+
+enum class IntegratorKind : uint8_t { Raytracer, AnalyticDirect, Direct, PathTracer };
+enum class NeeMode : uint8_t { Off, On, Mis };
+/// How the bounce direction is drawn: uniform hemisphere, cosine-weighted, or the BSDF's own.
+enum class DirectionSampling : uint8_t { Hemisphere, Cosine, Brdf };
+enum class MisHeuristic : uint8_t { Balance, Power };
+/// Camera sample placement: Centered = sample 0 through the pixel centre and the rest uniform
+/// (the course convention its 1-spp references need); Independent = every sample uniform.
+enum class SamplerKind : uint8_t { Centered, Independent };
+/// How NEE with one light sample picks the light.
+enum class LightSelection : uint8_t { Uniform, Power };
+
+/// Hard cap on path length when max_depth = -1 and Russian roulette is off.
+inline constexpr int kMaxPathBounces = 1024;
+
+struct RenderSettings {
+    IntegratorKind integrator = IntegratorKind::PathTracer;
+    int spp = 16;
+    int max_depth = 5;  ///< bounces: 0 = emission only, 1 = direct light, -1 = unbounded (RR)
+    NeeMode nee = NeeMode::Mis;
+    DirectionSampling importance_sampling = DirectionSampling::Brdf;
+    bool russian_roulette = true;
+    int light_samples = 1;
+    bool light_stratify = false;
+    MisHeuristic mis_heuristic = MisHeuristic::Power;
+    float mis_power = 2.0f;
+    LightSelection light_selection = LightSelection::Uniform;
+    float gamma = 2.2f;
+    uint64_t seed = 0;
+    SamplerKind sampler = SamplerKind::Independent;
+    bool technique_aovs = false;  ///< also write MIS-weighted nee.* / bsdf.* EXR channels
+};
+
+}  // namespace mist

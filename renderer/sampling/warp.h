@@ -1,0 +1,68 @@
+#pragma once
+// Warps from the unit square to directions, each beside its pdf (solid-angle measure, local
+// frame with +z the axis). Formulas follow CSE 168 lecture 9 (../shared/seed/) and pbrt-v4
+// util/sampling.h.
+#include <algorithm>
+#include <cmath>
+
+#include "renderer/math/vec.h"
+
+namespace mist {
+
+inline float safe_sqrt(float x) { return std::sqrt(std::max(0.0f, x)); }
+
+/// Uniform hemisphere: z = xi1, phi = 2 pi xi2.
+inline Vec3f sample_uniform_hemisphere(Vec2f u) {
+    const float z = u.x;
+    const float r = safe_sqrt(1.0f - z * z);
+    const float phi = 2.0f * kPi * u.y;
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+inline float uniform_hemisphere_pdf(float cos_theta) { return cos_theta > 0 ? kInv2Pi : 0.0f; }
+
+/// Cosine-weighted hemisphere: theta = acos(sqrt(xi1)), phi = 2 pi xi2 (lecture 9).
+inline Vec3f sample_cosine_hemisphere(Vec2f u) {
+    const float z = std::sqrt(u.x);
+    const float r = safe_sqrt(1.0f - u.x);
+    const float phi = 2.0f * kPi * u.y;
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+inline float cosine_hemisphere_pdf(float cos_theta) { return cos_theta > 0 ? cos_theta * kInvPi : 0.0f; }
+
+/// Power-cosine lobe around +z, density (s+1)/(2 pi) cos^s: theta = acos(xi1^(1/(s+1))).
+inline Vec3f sample_power_cosine(Vec2f u, float exponent) {
+    const float z = std::pow(u.x, 1.0f / (exponent + 1.0f));
+    const float r = safe_sqrt(1.0f - z * z);
+    const float phi = 2.0f * kPi * u.y;
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+inline float power_cosine_pdf(float cos_theta, float exponent) {
+    return cos_theta > 0 ? (exponent + 1.0f) * kInv2Pi * std::pow(cos_theta, exponent) : 0.0f;
+}
+
+/// GGX normal distribution D(h) (Walter et al. 2007, eq. 33), written as
+/// alpha^2 / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2), which equals the course's
+/// alpha^2 / (pi cos^4 (alpha^2 + tan^2)^2) without the tan^2 overflow near grazing.
+inline float ggx_d(float cos_h, float alpha) {
+    if (cos_h <= 0) return 0.0f;
+    const float a2 = alpha * alpha;
+    const float k = cos_h * cos_h * (a2 - 1.0f) + 1.0f;
+    return a2 / (kPi * k * k);
+}
+
+/// GGX half vector around +z: theta_h = atan(alpha sqrt(xi1) / sqrt(1 - xi1)), phi_h = 2 pi xi2.
+/// Its density over half vectors is D(h) cos(theta_h).
+inline Vec3f sample_ggx_half_vector(Vec2f u, float alpha) {
+    // cos^2 theta_h = 1 / (1 + tan^2) with tan^2 = alpha^2 xi1 / (1 - xi1), rearranged so that
+    // xi1 -> 1 gives cos -> 0 instead of 0/0.
+    const float cos2 = (1.0f - u.x) / (1.0f + (alpha * alpha - 1.0f) * u.x);
+    const float z = std::sqrt(std::clamp(cos2, 0.0f, 1.0f));
+    const float r = safe_sqrt(1.0f - z * z);
+    const float phi = 2.0f * kPi * u.y;
+    return {r * std::cos(phi), r * std::sin(phi), z};
+}
+
+/// Uniform point on the unit square (identity warp), for area lights.
+inline Vec2f sample_unit_square(Vec2f u) { return u; }
+
+}  // namespace mist

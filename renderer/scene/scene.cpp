@@ -1,0 +1,88 @@
+#include "renderer/scene/scene.h"
+
+#include "renderer/util/check.h"
+
+namespace mist {
+
+Scene::~Scene() {
+    if (m_rtc) rtcReleaseScene(m_rtc);
+}
+
+namespace {
+
+void triangle_hit(Vec3f p0, Vec3f p1, Vec3f p2, float u, float v, SurfaceHit& hit) {
+    // Barycentric rebuild of the hit point (Waechter & Binder 2019: keeps the error of the point
+    // small and independent of the ray's length).
+    hit.p = p0 * (1.0f - u - v) + p1 * u + p2 * v;
+    hit.ng = normalize(cross(p1 - p0, p2 - p0));
+}
+
+}  // namespace
+
+bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters, bool coherent) const {
+    ++counters.rays;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    RTCRayHit rh;
+    rh.ray = to_rtc(ray);
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(m_rtc, &context, &rh);
+    if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
+
+    hit.t = rh.ray.tfar;
+    hit.light = -1;
+    const GeometryRecord& g = geometries[rh.hit.geomID];
+    const uint32_t prim = rh.hit.primID;
+    switch (g.kind) {
+        case GeometryKind::Mesh: {
+            const MeshData& m = meshes[g.index];
+            const auto& tri = m.triangles[prim];
+            triangle_hit(m.positions[tri[0]], m.positions[tri[1]], m.positions[tri[2]], rh.hit.u,
+                         rh.hit.v, hit);
+            hit.ns = hit.ng;
+            if (!m.normals.empty()) {
+                const float u = rh.hit.u, v = rh.hit.v;
+                const Vec3f n = m.normals[tri[0]] * (1.0f - u - v) + m.normals[tri[1]] * u +
+                                m.normals[tri[2]] * v;
+                const float len = length(n);
+                if (len > 0) hit.ns = dot(n, hit.ng) >= 0 ? n / len : -n / len;
+            }
+            hit.material = m.triangle_materials[prim];
+            break;
+        }
+        case GeometryKind::Spheres:
+            sphere_hit(spheres[prim], ray, hit.t, hit);
+            break;
+        case GeometryKind::QuadLights: {
+            const uint32_t k = prim / 2;
+            const QuadLight& q = lights[k].quad;
+            const Vec3f a = q.corner, b = q.corner + q.edge_ab, c = q.corner + q.edge_ab + q.edge_ac,
+                        d = q.corner + q.edge_ac;
+            if (prim % 2 == 0) {
+                triangle_hit(a, b, c, rh.hit.u, rh.hit.v, hit);
+            } else {
+                triangle_hit(a, c, d, rh.hit.u, rh.hit.v, hit);
+            }
+            hit.ng = q.normal;
+            hit.ns = q.normal;
+            hit.material = light_surface_material;
+            hit.light = int32_t(k);
+            break;
+        }
+    }
+    return true;
+}
+
+bool Scene::occluded(const Ray& ray, TraceCounters& counters) const {
+    ++counters.rays;
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    RTCRay r = to_rtc(ray);
+    rtcOccluded1(m_rtc, &context, &r);
+    return r.tfar < 0;
+}
+
+}  // namespace mist

@@ -1,0 +1,151 @@
+// `mist render SCENE [-o OUT.(exr|png)] [--spp N] [--seconds T] [--seed S] [--threads N]
+//  [--set key=value]... [--stats FILE.json]`
+#include <tbb/task_arena.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <optional>
+
+#include "api/diagnostics.h"
+#include "api/scene_loader.h"
+#include "api/settings.h"
+#include "renderer/film/image_io.h"
+#include "renderer/progressive.h"
+#include "server/commands/commands.h"
+
+namespace mist::cli {
+namespace {
+
+struct RenderOptions {
+    std::string scene;
+    std::string output;
+    std::optional<int> spp;
+    double seconds = 0;
+    std::optional<uint64_t> seed;
+    int threads = 0;
+    std::vector<std::string> assignments;
+    std::string stats;
+};
+
+nlohmann::json stats_json(const RenderResult& r, const Film& film, const RenderSettings& settings,
+                          const std::string& output, int threads) {
+    const double secs = r.seconds > 0 ? r.seconds : 1e-9;
+    return {
+        {"spp", r.spp_done},
+        {"seconds", r.seconds},
+        {"rays", r.stats.rays},
+        {"samples", r.stats.samples},
+        {"samples_per_second", double(r.stats.samples) / secs},
+        {"rays_per_second", double(r.stats.rays) / secs},
+        {"mean_variance", film.mean_variance()},
+        {"mean_relative_variance", film.mean_relative_variance()},
+        {"invalid_samples",
+         {{"nan", r.stats.invalid.nan}, {"inf", r.stats.invalid.inf}, {"negative", r.stats.invalid.negative}}},
+        {"width", film.width()},
+        {"height", film.height()},
+        {"threads", threads},
+        {"output", output},
+        {"settings", settings_to_json(settings)},
+    };
+}
+
+int run_render(const RenderOptions& opt) {
+    using Clock = std::chrono::steady_clock;
+    const auto t_load = Clock::now();
+    LoadedScene loaded = load_scene_file(opt.scene);
+
+    RenderSettings settings;
+    std::vector<SettingAssignment> assignments = loaded.settings;
+    for (const std::string& a : opt.assignments) {
+        auto parsed = parse_assignment(a, "--set " + a);
+        if (!parsed) throw InputError("--set " + a, "expected key=value");
+        assignments.push_back(*parsed);
+    }
+    if (opt.spp) assignments.push_back({"spp", std::to_string(*opt.spp), "--spp"});
+    if (opt.seed) assignments.push_back({"seed", std::to_string(*opt.seed), "--seed"});
+    apply_settings(settings, assignments);
+
+    std::string output = opt.output;
+    if (output.empty()) output = loaded.scene.output;
+    if (output.empty()) output = std::filesystem::path(opt.scene).stem().string() + ".png";
+    {
+        const std::string ext = std::filesystem::path(output).extension().string();
+        if (ext != ".exr" && ext != ".png")
+            throw InputError("-o " + output, "unsupported image format '" + ext + "' (use .exr or .png)");
+    }
+
+    const int threads = opt.threads > 0 ? opt.threads : tbb::this_task_arena::max_concurrency();
+    tbb::task_arena arena(threads);
+    std::unique_ptr<Scene> scene;
+    try {
+        scene = build_scene(loaded.scene);
+    } catch (const std::invalid_argument& e) {
+        throw InputError("", e.what());
+    }
+    const double load_seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
+
+    Film film(scene->camera.width, scene->camera.height, settings.technique_aovs);
+    const bool tty = isatty(STDERR_FILENO);
+    RenderBudget budget{uint32_t(settings.spp), opt.seconds};
+    if (opt.seconds > 0 && !opt.spp) budget.spp = 0;  // time alone decides
+    RenderResult result;
+    arena.execute([&] {
+        result = render_progressive(*scene, settings, film, budget, nullptr,
+                                    [&](uint32_t done, const RenderResult& so_far) {
+                                        if (!tty) return;
+                                        if (budget.spp > 0)
+                                            std::fprintf(stderr, "\rmist: %u/%u spp  %.1f s", done,
+                                                         budget.spp, so_far.seconds);
+                                        else
+                                            std::fprintf(stderr, "\rmist: %u spp  %.1f/%.1f s", done,
+                                                         so_far.seconds, budget.seconds);
+                                        std::fflush(stderr);
+                                    });
+    });
+    if (tty) std::fprintf(stderr, "\n");
+
+    write_image(output, film, settings.gamma);
+    const uint64_t invalid = result.stats.invalid.total();
+    std::printf("%s: %dx%d, %u spp in %.2f s (load %.2f s), %.2f Mrays/s%s\n", output.c_str(),
+                film.width(), film.height(), result.spp_done, result.seconds, load_seconds,
+                double(result.stats.rays) / std::max(result.seconds, 1e-9) * 1e-6,
+                invalid ? (", " + std::to_string(invalid) + " invalid samples dropped").c_str() : "");
+    if (!opt.stats.empty()) {
+        std::ofstream f(opt.stats);
+        f << stats_json(result, film, settings, output, threads).dump(2) << "\n";
+        if (!f) throw std::runtime_error(opt.stats + ": cannot write stats file");
+    }
+    return kOk;
+}
+
+}  // namespace
+
+void add_render_command(CLI::App& app, int& exit_code) {
+    auto opt = std::make_shared<RenderOptions>();
+    CLI::App* cmd = app.add_subcommand("render", "Render a scene file to an EXR or PNG image");
+    cmd->add_option("scene", opt->scene, "Scene file (.test)")->required();
+    cmd->add_option("-o,--output", opt->output, "Output image (.exr or .png); default: the scene's output name");
+    cmd->add_option("--spp", opt->spp, "Samples per pixel (overrides the scene)")->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--seconds", opt->seconds, "Render progressive passes until this much time is spent")
+        ->check(CLI::Range(0.0, 1e7));
+    cmd->add_option("--seed", opt->seed, "Random seed");
+    cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")->check(CLI::Range(1, 4096));
+    cmd->add_option("--set", opt->assignments, "Override a setting: key=value (repeatable)");
+    cmd->add_option("--stats", opt->stats, "Write render statistics as JSON to this file");
+    cmd->callback([opt, &exit_code] {
+        try {
+            exit_code = run_render(*opt);
+        } catch (const InputError& e) {
+            for (const Diagnostic& d : e.diagnostics()) std::fprintf(stderr, "mist: %s\n", d.to_string().c_str());
+            exit_code = kBadInput;
+        } catch (const std::exception& e) {
+            std::fprintf(stderr, "mist: %s\n", e.what());
+            exit_code = kFailure;
+        }
+    });
+}
+
+}  // namespace mist::cli

@@ -1,0 +1,199 @@
+// The real `mist render` binary, run as a user would: files in, images and exit codes out.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cmath>
+#include <cstdio>
+#include <fstream>
+#include <nlohmann/json.hpp>
+#include <sstream>
+#include <string>
+
+#include "renderer/film/image_io.h"
+#include "tests/support/test_paths.h"
+
+namespace mist::test {
+namespace {
+
+struct RunResult {
+    int exit_code = -1;
+    std::string output;  // stdout and stderr together
+};
+
+RunResult run_mist(const std::string& args) {
+    const std::string cmd = std::string(MIST_BINARY) + " " + args + " 2>&1";
+    RunResult r;
+    FILE* p = popen(cmd.c_str(), "r");
+    if (!p) return r;
+    char buf[4096];
+    size_t n;
+    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
+    const int status = pclose(p);
+    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+    return r;
+}
+
+std::filesystem::path scratch(const std::string& name) {
+    const auto dir = output_dir() / "cli";
+    std::filesystem::create_directories(dir);
+    return dir / name;
+}
+
+std::filesystem::path write_file(const std::string& name, const std::string& text) {
+    const auto p = scratch(name);
+    std::ofstream(p) << text;
+    return p;
+}
+
+// A small diffuse box lit by a quad light: cheap, but every part of the path tracer runs.
+const char* kSmallScene = R"(size 32 24
+camera 0 1 3 0 1 0 0 1 0 45
+integrator pathtracer
+spp 4
+maxdepth 3
+nexteventestimation mis
+importancesampling brdf
+output small.png
+maxverts 4
+vertex -1 -1 0
+vertex 1 -1 0
+vertex 1 1 0
+vertex -1 1 0
+quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 10 10 10
+diffuse 0.7 0.7 0.7
+pushTransform
+translate 0 0 -1
+tri 0 1 2
+tri 0 2 3
+popTransform
+pushTransform
+rotate 1 0 0 -90
+tri 0 1 2
+tri 0 2 3
+popTransform
+sphere 0 0.4 0 0.3
+)";
+
+std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+
+TEST(RenderCli, WritesExrWithMeanVarianceAndSampleChannels) {
+    const auto scene = write_file("small.test", kSmallScene);
+    const auto out = scratch("small.exr");
+    const RunResult r = run_mist("render " + q(scene) + " -o " + q(out) + " --spp 8");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const ImageData img = read_image(out);
+    EXPECT_EQ(img.width, 32);
+    EXPECT_EQ(img.height, 24);
+    for (const char* name : {"R", "G", "B", "variance.R", "variance.G", "variance.B", "samples"})
+        EXPECT_GE(img.channel_index(name), 0) << name;
+    const int samples = img.channel_index("samples"), var = img.channel_index("variance.G");
+    double sum = 0;
+    for (int y = 0; y < img.height; ++y)
+        for (int x = 0; x < img.width; ++x) {
+            for (int c = 0; c < img.channels; ++c) ASSERT_TRUE(std::isfinite(img.at(x, y, c)));
+            EXPECT_EQ(img.at(x, y, samples), 8.0f);
+            EXPECT_GE(img.at(x, y, var), 0.0f);
+            sum += img.at(x, y, 1);
+        }
+    EXPECT_GT(sum, 0.0) << "the lit box rendered black";
+}
+
+TEST(RenderCli, DefaultOutputIsTheScenesOutputName) {
+    const auto dir = scratch("default-output");
+    std::filesystem::create_directories(dir);
+    const auto scene = write_file("default-output/scene.test", kSmallScene);
+    std::filesystem::remove(dir / "small.png");
+    const RunResult r = run_mist("render " + q(scene) + " --spp 1 > /dev/null; cd " + q(dir) + " && " +
+                                 MIST_BINARY + " render scene.test --spp 1");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    const ImageData img = read_image(dir / "small.png");
+    EXPECT_EQ(img.width, 32);
+    EXPECT_EQ(img.channels, 3);
+}
+
+TEST(RenderCli, StatsFileHasEveryPromisedKey) {
+    const auto scene = write_file("stats.test", kSmallScene);
+    const auto stats = scratch("stats.json");
+    const RunResult r = run_mist("render " + q(scene) + " -o " + q(scratch("stats.png")) +
+                                 " --stats " + q(stats) + " --set russian_roulette=off");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream f(stats);
+    const nlohmann::json j = nlohmann::json::parse(f);
+    for (const char* key : {"spp", "seconds", "rays", "samples_per_second", "rays_per_second",
+                            "mean_variance", "mean_relative_variance", "invalid_samples", "settings"})
+        EXPECT_TRUE(j.contains(key)) << key;
+    EXPECT_EQ(j["spp"], 4);  // from the scene file
+    EXPECT_EQ(j["settings"]["russian_roulette"], false);  // --set wins over the file
+    EXPECT_EQ(j["settings"]["nee"], "mis");
+    EXPECT_EQ(j["settings"]["sampler"], "centered");  // course default for .test files
+    EXPECT_EQ(j["invalid_samples"]["nan"], 0);
+    // Camera rays alone are width * height * spp; bounces and shadow rays add more.
+    EXPECT_GT(j["rays"].get<double>(), 32.0 * 24 * 4);
+    EXPECT_GT(j["mean_variance"].get<double>(), 0.0);
+}
+
+TEST(RenderCli, TimeBudgetReportsTheSppReached) {
+    const auto scene = write_file("timed.test", kSmallScene);
+    const auto stats = scratch("timed.json");
+    const RunResult r = run_mist("render " + q(scene) + " -o " + q(scratch("timed.exr")) +
+                                 " --seconds 0.5 --stats " + q(stats));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    std::ifstream f(stats);
+    const nlohmann::json j = nlohmann::json::parse(f);
+    EXPECT_GE(j["spp"].get<int>(), 1);
+    EXPECT_LT(j["seconds"].get<double>(), 5.0);
+    const ImageData img = read_image(scratch("timed.exr"));
+    EXPECT_EQ(img.at(0, 0, img.channel_index("samples")), j["spp"].get<float>());
+}
+
+TEST(RenderCli, SameSeedSameImageForAnyThreadCount) {
+    const auto scene = write_file("threads.test", kSmallScene);
+    const auto a = scratch("threads1.exr"), b = scratch("threads2.exr");
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(a) + " --threads 1 --seed 7").exit_code, 0);
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(b) + " --threads 2 --seed 7").exit_code, 0);
+    const ImageData ia = read_image(a), ib = read_image(b);
+    ASSERT_EQ(ia.pixels.size(), ib.pixels.size());
+    EXPECT_TRUE(ia.pixels == ib.pixels);
+    const auto c = scratch("threads-seed8.exr");
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(c) + " --threads 2 --seed 8").exit_code, 0);
+    EXPECT_FALSE(read_image(c).pixels == ia.pixels) << "the seed has no effect";
+}
+
+struct BadInputCase {
+    const char* name;
+    std::string args;
+    std::string expected;  // substring of the one-line error
+};
+
+TEST(RenderCli, BadInputGivesOneLocatedLineAndExitCode2) {
+    const auto good = write_file("good.test", kSmallScene);
+    const auto broken = write_file("broken.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nvertex 1 2\n");
+    const auto unknown = write_file("unknown.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nsphre 0 0 0 1\n");
+    const BadInputCase cases[] = {
+        {"missing file", "render " + q(scratch("nope.test")), "nope.test"},
+        {"malformed line", "render " + q(broken), "broken.test:3"},
+        {"unknown command", "render " + q(unknown), "did you mean 'sphere'"},
+        {"unknown setting", "render " + q(good) + " --set spp_count=3", "did you mean 'spp'"},
+        {"bad setting value", "render " + q(good) + " --set nee=maybe", "nee: expected one of off, on, mis"},
+        {"not key=value", "render " + q(good) + " --set spp", "expected key=value"},
+        {"bad output format", "render " + q(good) + " -o " + q(scratch("x.bmp")), "unsupported image format"},
+        {"bad spp", "render " + q(good) + " --spp 0", "spp"},
+        {"unknown format", "render " + q(write_file("scene.xyz", "")), "unsupported scene format"},
+    };
+    for (const auto& c : cases) {
+        const RunResult r = run_mist(c.args);
+        EXPECT_EQ(r.exit_code, 2) << c.name << ": " << r.output;
+        EXPECT_NE(r.output.find(c.expected), std::string::npos) << c.name << ": " << r.output;
+        EXPECT_EQ(r.output.find("internal check failed"), std::string::npos) << c.name;
+    }
+}
+
+TEST(RenderCli, UnwritableOutputFailsCleanly) {
+    const auto scene = write_file("unwritable.test", kSmallScene);
+    const RunResult r = run_mist("render " + q(scene) + " -o /nonexistent-dir/x.png --spp 1");
+    EXPECT_NE(r.exit_code, 0);
+    EXPECT_NE(r.output.find("/nonexistent-dir/x.png"), std::string::npos) << r.output;
+}
+
+}  // namespace
+}  // namespace mist::test
