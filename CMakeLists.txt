@@ -31,6 +31,7 @@ find_package(Threads REQUIRED)
 # Debian's OpenImageIO CMake config points at a missing opencv4 include folder: use pkg-config.
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(CLI11 REQUIRED IMPORTED_TARGET CLI11)
+pkg_check_modules(TINYOBJ REQUIRED IMPORTED_TARGET tinyobjloader)
 
 # ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
 file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
@@ -41,7 +42,7 @@ target_link_libraries(mist_renderer PUBLIC embree TBB::tbb PkgConfig::OIIO Threa
 # ---- api: scene and settings formats, validation (shared by CLI and server). ----
 file(GLOB_RECURSE MIST_API_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/*.cpp)
 add_library(mist_api STATIC ${MIST_API_SOURCES})
-target_link_libraries(mist_api PUBLIC mist_renderer nlohmann_json::nlohmann_json)
+target_link_libraries(mist_api PUBLIC mist_renderer nlohmann_json::nlohmann_json PRIVATE PkgConfig::TINYOBJ)
 
 # ---- the mist executable: subcommands over api/ and renderer/. ----
 file(GLOB_RECURSE MIST_SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cpp)

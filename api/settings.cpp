@@ -1,5 +1,7 @@
 #include "api/settings.h"
 
+#include "api/json_reader.h"
+
 #include <algorithm>
 #include <charconv>
 #include <cmath>
@@ -94,6 +96,7 @@ using Setter = std::function<std::optional<std::string>(RenderSettings&, std::st
 struct KeyEntry {
     std::string name;
     Setter set;
+    SettingKind kind;
 };
 
 // Limits: spp and light_samples up to 2^24 keep per-pixel counts exact in float variance
@@ -103,72 +106,72 @@ const std::vector<KeyEntry>& key_table() {
         {"integrator",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kIntegrators, "integrator", v, s.integrator);
-         }},
+         }, SettingKind::Choice},
         {"spp",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("spp", v, 1, 1 << 24, n);
              if (!e) s.spp = int(n);
              return e;
-         }},
+         }, SettingKind::Integer},
         {"max_depth",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("max_depth", v, -1, kMaxPathBounces, n);
              if (!e) s.max_depth = int(n);
              return e;
-         }},
-        {"nee", [](RenderSettings& s, std::string_view v) { return parse_enum(kNeeModes, "nee", v, s.nee); }},
+         }, SettingKind::Integer},
+        {"nee", [](RenderSettings& s, std::string_view v) { return parse_enum(kNeeModes, "nee", v, s.nee); }, SettingKind::Choice},
         {"importance_sampling",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kDirectionSamplings, "importance_sampling", v, s.importance_sampling);
-         }},
+         }, SettingKind::Choice},
         {"russian_roulette",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("russian_roulette", v, s.russian_roulette);
-         }},
+         }, SettingKind::Bool},
         {"light_samples",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("light_samples", v, 1, 1 << 24, n);
              if (!e) s.light_samples = int(n);
              return e;
-         }},
+         }, SettingKind::Integer},
         {"light_stratify",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("light_stratify", v, s.light_stratify);
-         }},
+         }, SettingKind::Bool},
         {"mis_heuristic",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kHeuristics, "mis_heuristic", v, s.mis_heuristic);
-         }},
+         }, SettingKind::Choice},
         {"mis_power",
          [](RenderSettings& s, std::string_view v) {
              return parse_float("mis_power", v, 0.01f, 100.0f, s.mis_power);
-         }},
+         }, SettingKind::Number},
         {"light_selection",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kLightSelections, "light_selection", v, s.light_selection);
-         }},
+         }, SettingKind::Choice},
         {"gamma",
          [](RenderSettings& s, std::string_view v) {
              return parse_float("gamma", v, 0.01f, 100.0f, s.gamma);
-         }},
+         }, SettingKind::Number},
         {"seed",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("seed", v, 0, (1ll << 53), n);
              if (!e) s.seed = uint64_t(n);
              return e;
-         }},
+         }, SettingKind::Integer},
         {"sampler",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kSamplers, "sampler", v, s.sampler);
-         }},
+         }, SettingKind::Choice},
         {"technique_aovs",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("technique_aovs", v, s.technique_aovs);
-         }},
+         }, SettingKind::Bool},
     };
     return table;
 }
@@ -214,6 +217,71 @@ const std::vector<std::string>& setting_keys() {
     return keys;
 }
 
+std::optional<SettingKind> setting_kind(std::string_view key) {
+    for (const auto& e : key_table())
+        if (e.name == key) return e.kind;
+    return std::nullopt;
+}
+
+std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
+                                                  const std::string& pointer,
+                                                  std::vector<Diagnostic>& errors) {
+    std::vector<SettingAssignment> out;
+    if (!object.is_object()) {
+        errors.push_back({pointer.empty() ? "/" : pointer, "settings must be an object"});
+        return out;
+    }
+    RenderSettings scratch;
+    for (const auto& [key, value] : object.items()) {
+        const std::string where = pointer + "/" + json_pointer_escape(key);
+        const auto kind = setting_kind(key);
+        if (!kind) {
+            std::string msg = "unknown setting '" + key + "'";
+            if (auto near = closest_name(key, setting_keys())) msg += "; did you mean '" + *near + "'?";
+            errors.push_back({where, msg});
+            continue;
+        }
+        std::string text;
+        switch (*kind) {
+            case SettingKind::Choice:
+                if (value.is_string()) text = value.get<std::string>();
+                break;
+            case SettingKind::Integer:
+                if (value.is_number_integer()) text = value.dump();
+                break;
+            case SettingKind::Number:
+                if (value.is_number()) text = value.dump();
+                break;
+            case SettingKind::Bool:
+                if (value.is_boolean()) text = value.get<bool>() ? "on" : "off";
+                break;
+        }
+        if (text.empty()) {
+            static const char* expected[] = {"a string", "an integer", "a number", "true or false"};
+            errors.push_back({where, "must be " + std::string(expected[int(*kind)]) + ", got " + value.dump()});
+            continue;
+        }
+        if (auto e = apply_setting(scratch, key, text)) {
+            // apply_setting's message starts with the key, which the pointer already names.
+            const std::string prefix = key + ": ";
+            errors.push_back({where, e->rfind(prefix, 0) == 0 ? e->substr(prefix.size()) : *e});
+            continue;
+        }
+        out.push_back({key, text, where});
+    }
+    return out;
+}
+
+std::string json_pointer_escape(std::string_view token) {
+    std::string out;
+    for (char c : token) {
+        if (c == '~') out += "~0";
+        else if (c == '/') out += "~1";
+        else out += c;
+    }
+    return out;
+}
+
 std::optional<std::string> apply_setting(RenderSettings& settings, std::string_view key,
                                          std::string_view value) {
     for (const auto& e : key_table())
@@ -248,9 +316,9 @@ nlohmann::json settings_to_json(const RenderSettings& s) {
         {"light_samples", s.light_samples},
         {"light_stratify", s.light_stratify},
         {"mis_heuristic", enum_name(kHeuristics, s.mis_heuristic)},
-        {"mis_power", s.mis_power},
+        {"mis_power", json_float(s.mis_power)},
         {"light_selection", enum_name(kLightSelections, s.light_selection)},
-        {"gamma", s.gamma},
+        {"gamma", json_float(s.gamma)},
         {"seed", s.seed},
         {"sampler", enum_name(kSamplers, s.sampler)},
         {"technique_aovs", s.technique_aovs},

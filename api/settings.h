@@ -2,6 +2,7 @@
 // The sampling settings: one table of keys shared by `mist render --set key=value`, the .test
 // reader and (later) the JSON settings object and HTTP API. Every key is optional; the defaults
 // are those of mist::RenderSettings (renderer/render_settings.h), listed by `settings_to_json`.
+#include <cstdint>
 #include <optional>
 #include <string>
 #include <string_view>
@@ -13,6 +14,9 @@
 #include "renderer/render_settings.h"
 
 namespace mist {
+
+/// The JSON type a setting takes: a name from a list, an integer, a number, or a boolean.
+enum class SettingKind : uint8_t { Choice, Integer, Number, Bool };
 
 /// One `key=value` assignment and where it was written (a .test line, a CLI argument).
 struct SettingAssignment {
@@ -31,6 +35,19 @@ void apply_settings(RenderSettings& settings, const std::vector<SettingAssignmen
 
 /// Parses "key=value" (a CLI --set argument).
 std::optional<SettingAssignment> parse_assignment(std::string_view text, std::string location);
+
+/// The kind of `key`, or nullopt for an unknown key.
+std::optional<SettingKind> setting_kind(std::string_view key);
+
+/// Converts a JSON settings object into assignments (located by JSON pointer, `pointer` being
+/// the object's own, e.g. "/settings"). Wrong types, unknown keys and bad values are appended to
+/// `errors` (all of them, not just the first).
+std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
+                                                  const std::string& pointer,
+                                                  std::vector<Diagnostic>& errors);
+
+/// Escapes one JSON pointer reference token (RFC 6901: "~" -> "~0", "/" -> "~1").
+std::string json_pointer_escape(std::string_view token);
 
 /// Every key with its current value, defaults included (for --stats and job records).
 nlohmann::json settings_to_json(const RenderSettings& settings);

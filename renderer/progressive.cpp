@@ -28,7 +28,7 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
             n = uint32_t(std::min<double>(n, std::floor(fits)));
         }
         const PassStats pass = render_pass(scene, settings, film, result.spp_done, n, control);
-        result.stats += pass;
+        result.stats.add(pass, film.width());
         if (pass.canceled) break;
         result.spp_done += n;
         result.seconds = std::chrono::duration<double>(Clock::now() - start).count();

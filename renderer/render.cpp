@@ -48,7 +48,11 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
                 const Ray ray = scene.camera.generate_ray(float(x) + offset.x, float(y) + offset.y);
                 const RadianceSample r = Li(ctx, ray, sampler);
                 ++stats.samples;
-                if (!classify_sample(r.L, stats.invalid)) continue;
+                if (!classify_sample(r.L, stats.invalid)) {
+                    const InvalidSampleRecord rec{x, y, s};
+                    if (rec.before(stats.first_invalid, film.width())) stats.first_invalid = rec;
+                    continue;
+                }
                 pass_pixel.add(r.L);
                 if (aovs) {
                     pass_nee.add(r.nee);
@@ -81,12 +85,13 @@ PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film&
                 local.canceled = true;
                 break;
             }
-            local += render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
-                                     (t / tiles_x) * kTileSize, first_sample, sample_count);
+            local.add(render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
+                                     (t / tiles_x) * kTileSize, first_sample, sample_count),
+                      film.width());
             if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
         }
         std::lock_guard lock(total_mutex);  // once per task, not per sample
-        total += local;
+        total.add(local, film.width());
     });
     return total;
 }

@@ -12,14 +12,32 @@
 
 namespace mist {
 
+/// The first dropped sample in (sample index, pixel) order, so that it can be re-rendered
+/// alone with the same seed (pbrt-v4's CheckCallbackScope idea).
+struct InvalidSampleRecord {
+    int x = -1, y = -1;
+    uint32_t sample = 0;
+
+    bool empty() const { return x < 0; }
+    bool before(const InvalidSampleRecord& o, int width) const {
+        if (o.empty()) return true;
+        if (sample != o.sample) return sample < o.sample;
+        return int64_t(y) * width + x < int64_t(o.y) * width + o.x;
+    }
+};
+
 struct PassStats {
     uint64_t samples = 0;  ///< camera samples taken (valid or not)
     uint64_t rays = 0;     ///< every ray traced: camera, bounce and shadow
     InvalidSampleCounts invalid;
+    InvalidSampleRecord first_invalid;
     bool canceled = false;
 
-    void operator+=(const PassStats& o) {
+    /// Adds `o`; `width` orders the first-invalid records deterministically.
+    void add(const PassStats& o, int width) {
         samples += o.samples, rays += o.rays, invalid += o.invalid;
+        if (!o.first_invalid.empty() && o.first_invalid.before(first_invalid, width))
+            first_invalid = o.first_invalid;
         canceled = canceled || o.canceled;
     }
 };

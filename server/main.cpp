@@ -9,6 +9,8 @@ int main(int argc, char** argv) {
     app.require_subcommand(1);
     int exit_code = mist::cli::kOk;
     mist::cli::add_render_command(app, exit_code);
+    mist::cli::add_convert_command(app, exit_code);
+    mist::cli::add_validate_command(app, exit_code);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

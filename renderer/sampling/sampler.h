@@ -1,6 +1,9 @@
 #pragma once
 // Per-camera-sample random numbers. A Sampler is made for one (pixel, sample index) and hands
 // out dimensions in order, so the same seed gives the same image on any number of threads.
+#include <algorithm>
+#include <cmath>
+
 #include "renderer/math/vec.h"
 #include "renderer/render_settings.h"
 #include "renderer/sampling/rng.h"
@@ -35,10 +38,15 @@ inline Vec2f stratified_2d(int k, int n, Vec2f u) {
     int side = 1;
     while ((side + 1) * (side + 1) <= n) ++side;
     if (k >= side * side) return u;
-    const float inv = 1.0f / float(side);
-    // Jittered cell coordinates may round up to 1.0 in float; keep them inside [0, 1).
-    const float x = (float(k % side) + u.x) * inv, y = (float(k / side) + u.y) * inv;
-    return {x < 1.0f ? x : 0x1.fffffep-1f, y < 1.0f ? y : 0x1.fffffep-1f};
+    // (c + u) / side can round across a cell edge (e.g. (1 + 0x1.fffffep-1) / 3 == 2/3 in
+    // float, 5/6 rounds below 5/6): clamp to the floats whose exact values lie in the cell.
+    const auto jitter = [side](int cell, float v) {
+        float lo = float(cell) / float(side), hi = float(cell + 1) / float(side);
+        while (double(lo) * side < double(cell)) lo = std::nextafter(lo, 1.0f);
+        while (double(hi) * side >= double(cell + 1)) hi = std::nextafter(hi, 0.0f);
+        return std::clamp((float(cell) + v) / float(side), lo, hi);
+    };
+    return {jitter(k % side, u.x), jitter(k / side, u.y)};
 }
 
 }  // namespace mist

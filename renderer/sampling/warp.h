@@ -41,12 +41,16 @@ inline float power_cosine_pdf(float cos_theta, float exponent) {
 }
 
 /// GGX normal distribution D(h) (Walter et al. 2007, eq. 33), written as
-/// alpha^2 / (pi ((n.h)^2 (alpha^2 - 1) + 1)^2), which equals the course's
-/// alpha^2 / (pi cos^4 (alpha^2 + tan^2)^2) without the tan^2 overflow near grazing.
+/// alpha^2 / (pi (sin^2 + cos^2 alpha^2)^2), which equals the course's
+/// alpha^2 / (pi cos^4 (alpha^2 + tan^2)^2) without the tan^2 overflow near grazing, and
+/// without the cancellation of the common form cos^2 (alpha^2 - 1) + 1, which is 0 in float
+/// at cos = 1 for alpha below ~2e-4.
 inline float ggx_d(float cos_h, float alpha) {
     if (cos_h <= 0) return 0.0f;
     const float a2 = alpha * alpha;
-    const float k = cos_h * cos_h * (a2 - 1.0f) + 1.0f;
+    const float cos2 = cos_h * cos_h;
+    const float sin2 = std::max(0.0f, (1.0f - cos_h) * (1.0f + cos_h));
+    const float k = sin2 + cos2 * a2;
     return a2 / (kPi * k * k);
 }
 

@@ -40,6 +40,7 @@ struct MaterialDesc {
     float roughness = 1;        ///< GGX alpha, used directly
     Rgb emission{0, 0, 0};      ///< radiance emitted by the surface (both sides)
     Rgb ambient{0.2f, 0.2f, 0.2f};  ///< raytracer only
+    std::string name;               ///< as the scene file names it (JSON); may be empty
 
     bool operator==(const MaterialDesc&) const = default;
 };

@@ -1,5 +1,6 @@
 // `mist render SCENE [-o OUT.(exr|png)] [--spp N] [--seconds T] [--seed S] [--threads N]
-//  [--set key=value]... [--stats FILE.json]`
+//  [--settings FILE.json] [--set key=value]... [--stats FILE.json]`
+// Settings precedence: mist's defaults < the scene file < --settings < --set < --spp / --seed.
 #include <tbb/task_arena.h>
 #include <unistd.h>
 
@@ -15,18 +16,16 @@
 #include "renderer/film/image_io.h"
 #include "renderer/progressive.h"
 #include "server/commands/commands.h"
+#include "server/commands/scene_input.h"
 
 namespace mist::cli {
 namespace {
 
 struct RenderOptions {
-    std::string scene;
+    SceneInput input;
     std::string output;
-    std::optional<int> spp;
     double seconds = 0;
-    std::optional<uint64_t> seed;
     int threads = 0;
-    std::vector<std::string> assignments;
     std::string stats;
 };
 
@@ -44,6 +43,12 @@ nlohmann::json stats_json(const RenderResult& r, const Film& film, const RenderS
         {"mean_relative_variance", film.mean_relative_variance()},
         {"invalid_samples",
          {{"nan", r.stats.invalid.nan}, {"inf", r.stats.invalid.inf}, {"negative", r.stats.invalid.negative}}},
+        {"first_invalid_sample", r.stats.first_invalid.empty()
+                                     ? nlohmann::json(nullptr)
+                                     : nlohmann::json{{"x", r.stats.first_invalid.x},
+                                                      {"y", r.stats.first_invalid.y},
+                                                      {"sample", r.stats.first_invalid.sample},
+                                                      {"seed", settings.seed}}},
         {"width", film.width()},
         {"height", film.height()},
         {"threads", threads},
@@ -55,22 +60,13 @@ nlohmann::json stats_json(const RenderResult& r, const Film& film, const RenderS
 int run_render(const RenderOptions& opt) {
     using Clock = std::chrono::steady_clock;
     const auto t_load = Clock::now();
-    LoadedScene loaded = load_scene_file(opt.scene);
-
-    RenderSettings settings;
-    std::vector<SettingAssignment> assignments = loaded.settings;
-    for (const std::string& a : opt.assignments) {
-        auto parsed = parse_assignment(a, "--set " + a);
-        if (!parsed) throw InputError("--set " + a, "expected key=value");
-        assignments.push_back(*parsed);
-    }
-    if (opt.spp) assignments.push_back({"spp", std::to_string(*opt.spp), "--spp"});
-    if (opt.seed) assignments.push_back({"seed", std::to_string(*opt.seed), "--seed"});
-    apply_settings(settings, assignments);
+    ResolvedInput resolved = resolve_input(opt.input);
+    LoadedScene& loaded = resolved.loaded;
+    const RenderSettings& settings = resolved.settings;
 
     std::string output = opt.output;
     if (output.empty()) output = loaded.scene.output;
-    if (output.empty()) output = std::filesystem::path(opt.scene).stem().string() + ".png";
+    if (output.empty()) output = std::filesystem::path(opt.input.scene).stem().string() + ".png";
     {
         const std::string ext = std::filesystem::path(output).extension().string();
         if (ext != ".exr" && ext != ".png")
@@ -90,7 +86,7 @@ int run_render(const RenderOptions& opt) {
     Film film(scene->camera.width, scene->camera.height, settings.technique_aovs);
     const bool tty = isatty(STDERR_FILENO);
     RenderBudget budget{uint32_t(settings.spp), opt.seconds};
-    if (opt.seconds > 0 && !opt.spp) budget.spp = 0;  // time alone decides
+    if (opt.seconds > 0 && !opt.input.spp) budget.spp = 0;  // time alone decides
     RenderResult result;
     arena.execute([&] {
         result = render_progressive(*scene, settings, film, budget, nullptr,
@@ -126,26 +122,17 @@ int run_render(const RenderOptions& opt) {
 void add_render_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render a scene file to an EXR or PNG image");
-    cmd->add_option("scene", opt->scene, "Scene file (.test)")->required();
+    cmd->add_option("scene", opt->input.scene, "Scene file (.test or .json)")->required();
+    cmd->add_option("--settings", opt->input.settings_file, "JSON settings file (overrides the scene's settings)");
     cmd->add_option("-o,--output", opt->output, "Output image (.exr or .png); default: the scene's output name");
-    cmd->add_option("--spp", opt->spp, "Samples per pixel (overrides the scene)")->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--spp", opt->input.spp, "Samples per pixel (overrides the scene)")->check(CLI::Range(1, 1 << 24));
     cmd->add_option("--seconds", opt->seconds, "Render progressive passes until this much time is spent")
         ->check(CLI::Range(0.0, 1e7));
-    cmd->add_option("--seed", opt->seed, "Random seed");
+    cmd->add_option("--seed", opt->input.seed, "Random seed");
     cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")->check(CLI::Range(1, 4096));
-    cmd->add_option("--set", opt->assignments, "Override a setting: key=value (repeatable)");
+    cmd->add_option("--set", opt->input.assignments, "Override a setting: key=value (repeatable)");
     cmd->add_option("--stats", opt->stats, "Write render statistics as JSON to this file");
-    cmd->callback([opt, &exit_code] {
-        try {
-            exit_code = run_render(*opt);
-        } catch (const InputError& e) {
-            for (const Diagnostic& d : e.diagnostics()) std::fprintf(stderr, "mist: %s\n", d.to_string().c_str());
-            exit_code = kBadInput;
-        } catch (const std::exception& e) {
-            std::fprintf(stderr, "mist: %s\n", e.what());
-            exit_code = kFailure;
-        }
-    });
+    cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_render(*opt); }); });
 }
 
 }  // namespace mist::cli
