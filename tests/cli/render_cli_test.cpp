@@ -10,40 +10,10 @@
 #include <string>
 
 #include "renderer/film/image_io.h"
-#include "tests/support/test_paths.h"
+#include "tests/cli/cli_helpers.h"
 
 namespace mist::test {
 namespace {
-
-struct RunResult {
-    int exit_code = -1;
-    std::string output;  // stdout and stderr together
-};
-
-RunResult run_mist(const std::string& args) {
-    const std::string cmd = std::string(MIST_BINARY) + " " + args + " 2>&1";
-    RunResult r;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return r;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) r.output.append(buf, n);
-    const int status = pclose(p);
-    r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return r;
-}
-
-std::filesystem::path scratch(const std::string& name) {
-    const auto dir = output_dir() / "cli";
-    std::filesystem::create_directories(dir);
-    return dir / name;
-}
-
-std::filesystem::path write_file(const std::string& name, const std::string& text) {
-    const auto p = scratch(name);
-    std::ofstream(p) << text;
-    return p;
-}
 
 // A small diffuse box lit by a quad light: cheap, but every part of the path tracer runs.
 const char* kSmallScene = R"(size 32 24
@@ -73,8 +43,6 @@ tri 0 2 3
 popTransform
 sphere 0 0.4 0 0.3
 )";
-
-std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
 
 TEST(RenderCli, WritesExrWithMeanVarianceAndSampleChannels) {
     const auto scene = write_file("small.test", kSmallScene);
