@@ -32,6 +32,10 @@ find_package(Threads REQUIRED)
 pkg_check_modules(OIIO REQUIRED IMPORTED_TARGET OpenImageIO)
 pkg_check_modules(CLI11 REQUIRED IMPORTED_TARGET CLI11)
 pkg_check_modules(TINYOBJ REQUIRED IMPORTED_TARGET tinyobjloader)
+# Debian's cpp-httplib has no CMake config: use pkg-config.
+pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
+pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
+find_package(spdlog REQUIRED)
 
 # ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
 file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
@@ -46,8 +50,14 @@ target_link_libraries(mist_api PUBLIC mist_renderer nlohmann_json::nlohmann_json
 
 # ---- the mist executable: subcommands over api/ and renderer/. ----
 file(GLOB_RECURSE MIST_SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cpp)
-add_executable(mist ${MIST_SERVER_SOURCES})
-target_link_libraries(mist PRIVATE mist_api PkgConfig::CLI11)
+# The JSON Schemas are compiled in, so /v1/schema works wherever the binary runs.
+file(READ ${PROJECT_SOURCE_DIR}/api/schema/scene.schema.json MIST_SCENE_SCHEMA)
+file(READ ${PROJECT_SOURCE_DIR}/api/schema/settings.schema.json MIST_SETTINGS_SCHEMA)
+configure_file(${PROJECT_SOURCE_DIR}/server/schemas.cpp.in ${PROJECT_BINARY_DIR}/generated/schemas.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${PROJECT_SOURCE_DIR}/api/schema/scene.schema.json ${PROJECT_SOURCE_DIR}/api/schema/settings.schema.json)
+add_executable(mist ${MIST_SERVER_SOURCES} ${PROJECT_BINARY_DIR}/generated/schemas.cpp)
+target_link_libraries(mist PRIVATE mist_api PkgConfig::CLI11 PkgConfig::HTTPLIB PkgConfig::SQLITE3 spdlog::spdlog)
 target_compile_definitions(mist PRIVATE MIST_VERSION="${PROJECT_VERSION}")
 
 if(MIST_BUILD_TESTS)

@@ -13,7 +13,8 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
     using Clock = std::chrono::steady_clock;
     const auto start = Clock::now();
     const bool timed = budget.seconds > 0;
-    const uint32_t target = timed && budget.spp <= 1 ? std::numeric_limits<uint32_t>::max() : budget.spp;
+    // spp == 0: no sample bound, only time (or one pass when there is no time budget either).
+    const uint32_t target = budget.spp > 0 ? budget.spp : (timed ? std::numeric_limits<uint32_t>::max() : 1u);
     RenderResult result;
     uint32_t pass_spp = 1;
     while (result.spp_done < target) {

@@ -12,7 +12,7 @@ namespace mist {
 inline constexpr uint32_t kMaxPassSpp = 64;
 
 struct RenderBudget {
-    uint32_t spp = 1;      ///< samples per pixel to reach (upper bound under a time budget)
+    uint32_t spp = 1;      ///< samples per pixel to reach; 0 = no bound (time decides)
     double seconds = 0;    ///< > 0: stop when this much wall time is spent
 };
 

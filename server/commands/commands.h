@@ -16,5 +16,6 @@ int run_guarded(const std::function<int()>& body);
 void add_render_command(CLI::App& app, int& exit_code);
 void add_convert_command(CLI::App& app, int& exit_code);
 void add_validate_command(CLI::App& app, int& exit_code);
+void add_serve_command(CLI::App& app, int& exit_code);
 
 }  // namespace mist::cli

@@ -11,6 +11,7 @@
 #include <optional>
 
 #include "api/diagnostics.h"
+#include "api/render_stats.h"
 #include "api/scene_loader.h"
 #include "api/settings.h"
 #include "renderer/film/image_io.h"
@@ -28,34 +29,6 @@ struct RenderOptions {
     int threads = 0;
     std::string stats;
 };
-
-nlohmann::json stats_json(const RenderResult& r, const Film& film, const RenderSettings& settings,
-                          const std::string& output, int threads) {
-    const double secs = r.seconds > 0 ? r.seconds : 1e-9;
-    return {
-        {"spp", r.spp_done},
-        {"seconds", r.seconds},
-        {"rays", r.stats.rays},
-        {"samples", r.stats.samples},
-        {"samples_per_second", double(r.stats.samples) / secs},
-        {"rays_per_second", double(r.stats.rays) / secs},
-        {"mean_variance", film.mean_variance()},
-        {"mean_relative_variance", film.mean_relative_variance()},
-        {"invalid_samples",
-         {{"nan", r.stats.invalid.nan}, {"inf", r.stats.invalid.inf}, {"negative", r.stats.invalid.negative}}},
-        {"first_invalid_sample", r.stats.first_invalid.empty()
-                                     ? nlohmann::json(nullptr)
-                                     : nlohmann::json{{"x", r.stats.first_invalid.x},
-                                                      {"y", r.stats.first_invalid.y},
-                                                      {"sample", r.stats.first_invalid.sample},
-                                                      {"seed", settings.seed}}},
-        {"width", film.width()},
-        {"height", film.height()},
-        {"threads", threads},
-        {"output", output},
-        {"settings", settings_to_json(settings)},
-    };
-}
 
 int run_render(const RenderOptions& opt) {
     using Clock = std::chrono::steady_clock;
@@ -111,7 +84,12 @@ int run_render(const RenderOptions& opt) {
                 invalid ? (", " + std::to_string(invalid) + " invalid samples dropped").c_str() : "");
     if (!opt.stats.empty()) {
         std::ofstream f(opt.stats);
-        f << stats_json(result, film, settings, output, threads).dump(2) << "\n";
+        nlohmann::json stats = render_stats_json(result, film);
+        if (stats["first_invalid_sample"].is_object()) stats["first_invalid_sample"]["seed"] = settings.seed;
+        stats["threads"] = threads;
+        stats["output"] = output;
+        stats["settings"] = settings_to_json(settings);
+        f << stats.dump(2) << "\n";
         if (!f) throw std::runtime_error(opt.stats + ": cannot write stats file");
     }
     return kOk;

@@ -1,0 +1,118 @@
+#include "server/http_server.h"
+
+#include <spdlog/spdlog.h>
+
+#include <regex>
+
+#include "server/error_response.h"
+
+namespace mist::server {
+namespace {
+
+bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+
+/// Compares in time independent of where the strings differ.
+bool constant_time_equal(const std::string& a, const std::string& b) {
+    if (a.size() != b.size()) return false;
+    unsigned char diff = 0;
+    for (size_t i = 0; i < a.size(); ++i) diff |= static_cast<unsigned char>(a[i] ^ b[i]);
+    return diff == 0;
+}
+
+const char* default_code(int status) {
+    switch (status) {
+        case 400: return "bad_request";
+        case 401: return "unauthorized";
+        case 404: return "not_found";
+        case 405: return "method_not_allowed";
+        case 408: return "request_timeout";
+        case 413: return "payload_too_large";
+        case 414: return "uri_too_long";
+        case 415: return "unsupported_media_type";
+        case 416: return "range_not_satisfiable";
+        case 429: return "too_many_requests";
+        case 503: return "unavailable";
+        default: return status >= 500 ? "internal_error" : "error";
+    }
+}
+
+}  // namespace
+
+HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& metrics)
+    : m_config(config), m_jobs(jobs), m_metrics(metrics) {
+    const int threads = std::max(4, config.http_threads);
+    m_http.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
+    m_http.set_payload_max_length(config.max_body_bytes);
+    m_http.set_read_timeout(10, 0);   // slow clients do not hold a thread for long
+    m_http.set_write_timeout(10, 0);
+    m_http.set_keep_alive_max_count(100);
+
+    m_http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
+        m_metrics.http_requests++;
+        const bool probe = req.path == "/healthz" || req.path == "/readyz" || req.path == "/metrics";
+        if (m_shutting_down && !probe) {
+            res.set_header("Retry-After", "5");
+            send_error(res, 503, "shutting_down", "the server is shutting down");
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        if (!m_config.token.empty() && starts_with(req.path, "/v1")) {
+            const std::string auth = req.get_header_value("Authorization");
+            if (!starts_with(auth, "Bearer ") || !constant_time_equal(auth.substr(7), m_config.token)) {
+                res.set_header("WWW-Authenticate", "Bearer");
+                send_error(res, 401, "unauthorized", auth.empty() ? "missing bearer token" : "wrong bearer token");
+                return httplib::Server::HandlerResponse::Handled;
+            }
+        }
+        // cpp-httplib answers 400 to a POST without Content-Length before any route runs, and
+        // `curl -X POST .../v1/jobs/7:cancel` sends none: a body-less cancel is handled here.
+        static const std::regex cancel_path(R"(/v1/jobs/(\d{1,18}):cancel)");
+        std::smatch m;
+        if (req.method == "POST" && !req.has_header("Content-Length") && !req.has_header("Transfer-Encoding") &&
+            std::regex_match(req.path, m, cancel_path)) {
+            cancel_job(*this, std::stoll(m[1].str()), res);
+            return httplib::Server::HandlerResponse::Handled;
+        }
+        return httplib::Server::HandlerResponse::Unhandled;
+    });
+    // Errors httplib produces itself (404 for unknown routes, 413, 400 for malformed HTTP) get the
+    // API's JSON shape too.
+    m_http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
+        if (!res.body.empty()) return;
+        std::string message = std::string("HTTP ") + std::to_string(res.status) + " (" + default_code(res.status) + ")";
+        if (res.status == 404) message = "no route for " + req.method + " " + req.path;
+        if (res.status == 413) message = "request body larger than this server accepts";
+        send_error(res, res.status, default_code(res.status), message);
+    });
+    m_http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+        std::string what = "unknown error";
+        try {
+            if (ep) std::rethrow_exception(ep);
+        } catch (const std::exception& e) {
+            what = e.what();
+        } catch (...) {
+        }
+        spdlog::error("{} {}: {}", req.method, req.path, what);
+        send_error(res, 500, "internal_error", "internal error: " + what);
+    });
+    m_http.set_logger([](const httplib::Request& req, const httplib::Response& res) {
+        spdlog::info("{} {} {} {}", req.remote_addr, req.method, req.path, res.status);
+    });
+    register_job_routes(*this);
+    register_health_routes(*this);
+}
+
+int HttpServer::bind() {
+    int port = m_config.port;
+    if (port == 0) {
+        port = m_http.bind_to_any_port(m_config.host);
+    } else if (!m_http.bind_to_port(m_config.host, port)) {
+        port = -1;
+    }
+    if (port <= 0)
+        throw std::runtime_error("cannot listen on " + m_config.host + ":" + std::to_string(m_config.port));
+    return port;
+}
+
+void HttpServer::serve() { m_http.listen_after_bind(); }
+
+}  // namespace mist::server

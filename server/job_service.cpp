@@ -1,0 +1,285 @@
+#include "server/job_service.h"
+
+#include <spdlog/spdlog.h>
+#include <tbb/task_arena.h>
+
+#include <chrono>
+
+#include "api/render_stats.h"
+#include "renderer/film/image_io.h"
+#include "renderer/progressive.h"
+
+namespace mist::server {
+namespace {
+
+std::string fnv_hex(const std::string& text) {
+    char buf[17];
+    std::snprintf(buf, sizeof buf, "%016llx", (unsigned long long)SceneCache::content_hash(text));
+    return buf;
+}
+
+/// Writes through a temporary name and renames, so a reader never sees a half-written file.
+void write_image_atomically(const std::filesystem::path& path, const Film& film, float gamma) {
+    const std::filesystem::path tmp = path.parent_path() / (".tmp-" + path.filename().string());
+    write_image(tmp, film, gamma);
+    std::filesystem::rename(tmp, path);
+}
+
+}  // namespace
+
+double unix_now() {
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+}
+
+JobService::JobService(const ServerConfig& config, Metrics& metrics)
+    : m_config(config), m_metrics(metrics), m_queue(config.max_queue) {
+    std::filesystem::create_directories(m_config.data_dir / "jobs");
+    m_store = open_sqlite_job_store((m_config.data_dir / "jobs.sqlite").string());
+}
+
+JobService::~JobService() { stop(); }
+
+void JobService::start() {
+    // Recovery: a job that was running when the server died runs again from the start (its
+    // passes were not checkpointed); queued jobs keep their place.
+    for (JobRecord& job : m_store->unfinished()) {
+        if (job.status == JobStatus::Running) {
+            job.status = JobStatus::Queued;
+            job.spp_done = 0;
+            m_store->update(job);
+            spdlog::info("job {}: was running at shutdown; queued again", job.id);
+        }
+        m_queue.push_unbounded(job.id, job.priority);
+    }
+    const int n = std::max(1, m_config.workers);
+    for (int i = 0; i < n; ++i) m_workers.emplace_back([this] { worker_loop(); });
+}
+
+void JobService::stop() {
+    if (m_stopping.exchange(true)) return;
+    m_queue.close();
+    {
+        std::lock_guard lock(m_state_mutex);
+        for (auto& [id, live] : m_live) live->control.cancel = true;
+    }
+    for (std::thread& t : m_workers)
+        if (t.joinable()) t.join();
+    m_workers.clear();
+}
+
+JobService::Submitted JobService::submit(const nlohmann::json& body, const std::string& body_text,
+                                         const std::string& idempotency_key) {
+    SceneJsonOptions options;
+    options.base_dir = m_config.scenes_dir;
+    options.source = "scene";
+    const JobRequest req = parse_job_request(body, options, m_config.limits);
+
+    JobRecord job;
+    job.name = req.name;
+    job.priority = req.priority;
+    job.spec = req.to_spec();
+    job.idempotency_key = idempotency_key;
+    job.body_hash = fnv_hex(body_text);
+    job.created_at = unix_now();
+    job.spp_total = req.settings.spp;
+
+    std::lock_guard lock(m_state_mutex);
+    if (m_queue.size() >= m_queue.capacity()) {
+        // A replay of an accepted job is still answered, even with a full queue.
+        if (!idempotency_key.empty()) {
+            if (std::optional<JobRecord> j = m_store->find_by_idempotency_key(idempotency_key)) {
+                if (j->body_hash != job.body_hash) throw IdempotencyConflict();
+                return {*j, true};
+            }
+        }
+        throw QueueFull();
+    }
+    bool existed = false;
+    JobRecord stored = m_store->insert(job, existed);  // durable before we answer
+    if (existed) {
+        if (stored.body_hash != job.body_hash) throw IdempotencyConflict();
+        return {stored, true};
+    }
+    m_queue.push_unbounded(stored.id, stored.priority);
+    m_metrics.jobs_submitted++;
+    spdlog::info("job {}: queued (priority {}, {}x{}, {} spp)", stored.id, stored.priority,
+                 req.desc.camera.width, req.desc.camera.height, req.settings.spp);
+    return {stored, false};
+}
+
+std::optional<JobRecord> JobService::get(int64_t id) {
+    std::optional<JobRecord> job = m_store->get(id);
+    if (!job) return job;
+    std::lock_guard lock(m_state_mutex);
+    if (const auto it = m_live.find(id); it != m_live.end() && job->status == JobStatus::Running)
+        job->spp_done = it->second->spp_done.load();
+    return job;
+}
+
+size_t JobService::running_jobs() {
+    std::lock_guard lock(m_state_mutex);
+    return m_live.size();
+}
+
+bool JobService::ready() { return !m_stopping && m_workers_running.load() > 0 && m_store->writable(); }
+
+std::filesystem::path JobService::job_dir(int64_t id) const {
+    return m_config.data_dir / "jobs" / std::to_string(id);
+}
+
+JobService::Outcome JobService::cancel(int64_t id, JobRecord& after) {
+    std::unique_lock lock(m_state_mutex);
+    std::optional<JobRecord> job = m_store->get(id);
+    if (!job) return Outcome::NotFound;
+    if (is_finished(job->status)) {
+        after = *job;
+        return Outcome::Conflict;
+    }
+    if (job->status == JobStatus::Queued) {
+        m_queue.remove(id);
+        lock.unlock();
+        finish(*job, JobStatus::Canceled, "canceled", "canceled while queued");
+        after = *job;
+        return Outcome::Ok;
+    }
+    if (const auto it = m_live.find(id); it != m_live.end()) {
+        it->second->user_canceled = true;
+        it->second->control.cancel = true;
+    }
+    // A running render stops at its next tile; wait briefly so the answer shows the result.
+    m_state_changed.wait_for(lock, std::chrono::seconds(2), [&] { return !m_live.count(id); });
+    lock.unlock();
+    after = get(id).value_or(*job);
+    return Outcome::Ok;
+}
+
+JobService::Outcome JobService::remove(int64_t id) {
+    std::lock_guard lock(m_state_mutex);
+    std::optional<JobRecord> job = m_store->get(id);
+    if (!job) return Outcome::NotFound;
+    if (!is_finished(job->status)) return Outcome::Conflict;
+    std::error_code ec;
+    std::filesystem::remove_all(job_dir(id), ec);
+    m_store->remove(id);
+    spdlog::info("job {}: deleted", id);
+    return Outcome::Ok;
+}
+
+void JobService::finish(JobRecord& job, JobStatus status, const std::string& code, const std::string& message) {
+    job.status = status;
+    job.finished_at = unix_now();
+    job.error_code = code;
+    job.error_message = message;
+    m_store->update(job);
+    m_metrics.jobs_finished[size_t(status)]++;
+    if (job.started_at > 0) m_metrics.job_duration_seconds.observe(job.finished_at - job.started_at);
+    if (status == JobStatus::Succeeded) spdlog::info("job {}: succeeded ({} spp)", job.id, job.spp_done);
+    else spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
+}
+
+void JobService::worker_loop() {
+    m_workers_running++;
+    while (std::optional<int64_t> id = m_queue.pop()) {
+        std::shared_ptr<LiveJob> live;
+        JobRecord job;
+        try {
+            std::lock_guard lock(m_state_mutex);
+            std::optional<JobRecord> rec = m_store->get(*id);
+            if (!rec || rec->status != JobStatus::Queued || m_stopping) continue;
+            job = *rec;
+            job.status = JobStatus::Running;
+            job.started_at = unix_now();
+            job.attempts++;
+            job.spp_done = 0;
+            m_store->update(job);
+            live = std::make_shared<LiveJob>();
+            m_live[job.id] = live;
+        } catch (const std::exception& e) {
+            spdlog::error("job {}: cannot start: {}", *id, e.what());
+            continue;
+        }
+        spdlog::info("job {}: running (attempt {})", job.id, job.attempts);
+        m_metrics.queue_wait_seconds.observe(job.started_at - job.created_at);
+        try {
+            run_job(job, live);
+        } catch (const std::exception& e) {
+            spdlog::error("job {}: {}", job.id, e.what());
+        }
+        {
+            std::lock_guard lock(m_state_mutex);
+            m_live.erase(job.id);
+        }
+        m_state_changed.notify_all();
+    }
+    m_workers_running--;
+}
+
+void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
+    try {
+        SceneJsonOptions options;
+        options.base_dir = m_config.scenes_dir;
+        const JobRequest req = job_request_from_spec(job.spec, options);
+        bool hit = false;
+        const std::shared_ptr<const Scene> scene = m_scene_cache.get_or_build(
+            SceneCache::content_hash(req.scene.dump()),
+            [&] { return std::shared_ptr<const Scene>(build_scene(req.desc)); }, hit);
+        (hit ? m_metrics.scene_cache_hits : m_metrics.scene_cache_misses)++;
+
+        const std::filesystem::path dir = job_dir(job.id);
+        std::filesystem::create_directories(dir);
+        Film film(scene->camera.width, scene->camera.height, req.settings.technique_aovs);
+        const RenderBudget budget{uint32_t(req.settings.spp), m_config.job_time_limit_seconds};
+        const int threads = m_config.render_threads > 0 ? m_config.render_threads : tbb::this_task_arena::max_concurrency();
+        tbb::task_arena arena(threads);
+        auto last_preview = std::chrono::steady_clock::now();
+        RenderResult result;
+        arena.execute([&] {
+            result = render_progressive(*scene, req.settings, film, budget, &live->control,
+                                        [&](uint32_t done, const RenderResult&) {
+                                            live->spp_done = done;
+                                            const auto now = std::chrono::steady_clock::now();
+                                            if (now - last_preview > std::chrono::milliseconds(500) && done < budget.spp) {
+                                                write_image_atomically(dir / "preview.png", film, req.settings.gamma);
+                                                last_preview = now;
+                                            }
+                                        });
+        });
+        m_metrics.samples += result.stats.samples;
+        m_metrics.rays += result.stats.rays;
+        m_metrics.invalid_nan += result.stats.invalid.nan;
+        m_metrics.invalid_inf += result.stats.invalid.inf;
+        m_metrics.invalid_negative += result.stats.invalid.negative;
+        job.spp_done = result.spp_done;
+
+        if (live->user_canceled) {
+            job.stats = render_stats_json(result, film);
+            return finish(job, JobStatus::Canceled, "canceled", "canceled while running");
+        }
+        if (result.stats.canceled) {  // server shutdown: run again after the restart
+            job.status = JobStatus::Queued;
+            job.spp_done = 0;
+            m_store->update(job);
+            spdlog::info("job {}: interrupted by shutdown; stays queued", job.id);
+            return;
+        }
+        job.stats = render_stats_json(result, film);
+        if (result.spp_done < budget.spp) {
+            return finish(job, JobStatus::Failed, "time_limit",
+                          "stopped at " + std::to_string(result.spp_done) + " of " + std::to_string(budget.spp) +
+                              " spp: the job time limit is " + std::to_string(int(m_config.job_time_limit_seconds)) + " s");
+        }
+        if (req.write_exr) write_image_atomically(dir / "image.exr", film, req.settings.gamma);
+        if (req.write_png) write_image_atomically(dir / "image.png", film, req.settings.gamma);
+        // The final image replaces the preview.
+        std::error_code ec;
+        std::filesystem::remove(dir / "preview.png", ec);
+        if (req.write_png) std::filesystem::copy_file(dir / "image.png", dir / "preview.png", ec);
+        finish(job, JobStatus::Succeeded, "", "");
+    } catch (const InputError& e) {
+        finish(job, JobStatus::Failed, "invalid_scene", e.what());
+    } catch (const std::exception& e) {
+        finish(job, JobStatus::Failed, "internal_error", e.what());
+    }
+}
+
+}  // namespace mist::server

@@ -1,0 +1,240 @@
+// /v1/jobs: submit, validate, list, get, cancel, delete, images, and Server-Sent Events.
+#include <spdlog/spdlog.h>
+
+#include <fstream>
+#include <sstream>
+#include <thread>
+
+#include "api/job_request.h"
+#include "api/scene_json.h"
+#include "server/error_response.h"
+#include "server/http_server.h"
+#include "server/routes/job_resource.h"
+
+namespace mist::server {
+namespace {
+
+using nlohmann::json;
+
+std::optional<int64_t> job_id(const httplib::Request& req) {
+    try {
+        const long long id = std::stoll(req.matches[1].str());
+        return id > 0 ? std::optional<int64_t>(id) : std::nullopt;
+    } catch (const std::exception&) {
+        return std::nullopt;  // more digits than fit: no such job
+    }
+}
+
+void not_found(httplib::Response& res, const std::string& what) { send_error(res, 404, "not_found", what + " not found"); }
+
+/// The request body as JSON; answers 415 / 400 itself and returns nullopt when it is not.
+std::optional<json> json_body(const httplib::Request& req, httplib::Response& res) {
+    const std::string type = req.get_header_value("Content-Type");
+    if (type.rfind("application/json", 0) != 0) {
+        send_error(res, 415, "unsupported_media_type",
+                   "send the request body as application/json" + (type.empty() ? std::string() : ", not " + type));
+        return std::nullopt;
+    }
+    try {
+        return parse_json_text(req.body, "body");
+    } catch (const InputError& e) {
+        send_input_error(res, e, 400, "malformed_json");
+        return std::nullopt;
+    }
+}
+
+json validation_summary(const JobRequest& r) {
+    size_t triangles = 0;
+    for (const MeshDesc& m : r.desc.meshes) triangles += m.triangles.size();
+    return {{"valid", true},
+            {"summary", {{"width", r.desc.camera.width}, {"height", r.desc.camera.height},
+                         {"materials", r.desc.materials.size()}, {"triangles", triangles},
+                         {"spheres", r.desc.spheres.size()},
+                         {"lights", r.desc.quad_lights.size() + r.desc.point_lights.size() +
+                                        r.desc.directional_lights.size()}}},
+            {"settings", settings_to_json(r.settings)}};
+}
+
+void submit(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
+    const std::optional<json> body = json_body(req, res);
+    if (!body) return;
+    const std::string key = req.get_header_value("Idempotency-Key");
+    if (key.size() > 200) return send_error(res, 400, "bad_request", "Idempotency-Key is longer than 200 characters");
+    try {
+        const JobService::Submitted sub = s.jobs().submit(*body, req.body, key);
+        const std::string location = "/v1/jobs/" + std::to_string(sub.job.id);
+        res.set_header("Location", location);
+        if (sub.existed) res.set_header("Idempotent-Replayed", "true");
+        std::optional<JobRecord> now = s.jobs().get(sub.job.id);
+        send_json(res, 202, job_json(now.value_or(sub.job)));
+    } catch (const InputError& e) {
+        send_input_error(res, e);
+    } catch (const QueueFull& e) {
+        res.set_header("Retry-After", "10");
+        send_error(res, 429, "queue_full", std::string(e.what()) + " (" + std::to_string(s.config().max_queue) +
+                                               " jobs); retry later");
+    } catch (const IdempotencyConflict& e) {
+        send_error(res, 422, "idempotency_conflict", e.what());
+    }
+}
+
+void serve_file(const std::filesystem::path& path, const std::string& type, httplib::Response& res) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f) return send_error(res, 404, "not_found", path.filename().string() + " is not available");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    res.status = 200;
+    res.set_content(ss.str(), type);
+}
+
+void image(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
+    const auto id = job_id(req);
+    const std::optional<JobRecord> job = id ? s.jobs().get(*id) : std::nullopt;
+    if (!job) return not_found(res, "job");
+    const std::string file = req.matches[2].str();
+    const std::string type = file.ends_with(".exr") ? "image/x-exr" : "image/png";
+    if (file == "preview.png") {
+        if (!std::filesystem::exists(s.jobs().job_dir(*id) / file))
+            return send_error(res, 404, "not_ready", "no preview yet: the first pass has not finished");
+        return serve_file(s.jobs().job_dir(*id) / file, type, res);
+    }
+    if (job->status != JobStatus::Succeeded)
+        return send_error(res, 409, "not_ready", "the job is " + std::string(to_string(job->status)) +
+                                                     "; images exist once it has succeeded");
+    serve_file(s.jobs().job_dir(*id) / file, type, res);
+}
+
+/// Server-Sent Events: a `status` event whenever the state changes and a `progress` event per
+/// pass, until the job finishes. Polls the job (cheap) rather than hooking the workers, so a
+/// slow client never holds a worker up.
+void events(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
+    const auto id = job_id(req);
+    if (!id || !s.jobs().get(*id)) return not_found(res, "job");
+    if (++s.event_streams() > s.config().max_event_streams) {
+        --s.event_streams();
+        res.set_header("Retry-After", "5");
+        return send_error(res, 429, "too_many_streams",
+                          "too many open event streams (" + std::to_string(s.config().max_event_streams) +
+                              "); poll GET /v1/jobs/{id} instead");
+    }
+    struct StreamState {
+        std::string status;
+        int64_t spp = -1;
+        bool finished = false;
+        int idle_ticks = 0;
+    };
+    auto state = std::make_shared<StreamState>();
+    res.set_header("Cache-Control", "no-cache");
+    res.set_chunked_content_provider(
+        "text/event-stream",
+        [&s, id = *id, state](size_t, httplib::DataSink& sink) {
+            if (state->finished || s.shutting_down()) {
+                sink.done();
+                return true;
+            }
+            const std::optional<JobRecord> job = s.jobs().get(id);
+            if (!job) {
+                sink.done();
+                return true;
+            }
+            std::string out;
+            const json resource = job_json(*job);
+            if (state->status != to_string(job->status)) {
+                state->status = to_string(job->status);
+                out += "event: status\ndata: " + resource.dump() + "\n\n";
+            }
+            if (job->spp_done != state->spp) {
+                state->spp = job->spp_done;
+                out += "event: progress\ndata: " + resource["progress"].dump() + "\n\n";
+            }
+            if (out.empty() && ++state->idle_ticks >= 75) {  // a comment every ~15 s keeps proxies open
+                out = ": keep-alive\n\n";
+                state->idle_ticks = 0;
+            }
+            if (!out.empty() && !sink.write(out.data(), out.size())) return false;
+            state->finished = is_finished(job->status);
+            if (!state->finished) std::this_thread::sleep_for(std::chrono::milliseconds(200));
+            return true;
+        },
+        [&s](bool) { --s.event_streams(); });
+}
+
+}  // namespace
+
+void cancel_job(HttpServer& s, int64_t id, httplib::Response& res) {
+    JobRecord after;
+    switch (s.jobs().cancel(id, after)) {
+        case JobService::Outcome::NotFound: return not_found(res, "job");
+        case JobService::Outcome::Conflict:
+            return send_error(res, 409, "conflict", "the job already " + std::string(to_string(after.status)));
+        case JobService::Outcome::Ok: return send_json(res, 200, job_json(after));
+    }
+}
+
+void register_job_routes(HttpServer& s) {
+    httplib::Server& http = s.http();
+    http.Post("/v1/jobs:validate", [&s](const httplib::Request& req, httplib::Response& res) {
+        const std::optional<json> body = json_body(req, res);
+        if (!body) return;
+        try {
+            SceneJsonOptions options;
+            options.base_dir = s.config().scenes_dir;
+            send_json(res, 200, validation_summary(parse_job_request(*body, options, s.config().limits)));
+        } catch (const InputError& e) {
+            send_input_error(res, e);
+        }
+    });
+    http.Post("/v1/jobs", [&s](const httplib::Request& req, httplib::Response& res) { submit(s, req, res); });
+    http.Get("/v1/jobs", [&s](const httplib::Request& req, httplib::Response& res) {
+        JobListQuery q;
+        if (req.has_param("status")) {
+            q.status = job_status_from_string(req.get_param_value("status"));
+            if (!q.status)
+                return send_error(res, 400, "bad_request",
+                                  "status must be one of queued, running, succeeded, failed, canceled", "status");
+        }
+        try {
+            if (req.has_param("limit")) q.limit = std::stoi(req.get_param_value("limit"));
+            if (req.has_param("before")) q.before_id = std::stoll(req.get_param_value("before"));
+        } catch (const std::exception&) {
+            return send_error(res, 400, "bad_request", "limit and before must be integers");
+        }
+        if (q.limit < 1 || q.limit > 500) return send_error(res, 400, "bad_request", "limit must be in [1, 500]", "limit");
+        const std::vector<JobRecord> jobs = s.jobs().list(q);
+        json list = json::array();
+        for (const JobRecord& j : jobs) list.push_back(job_json(j));
+        json body = {{"jobs", list}};
+        if (int(jobs.size()) == q.limit) {
+            std::string next = "/v1/jobs?limit=" + std::to_string(q.limit) + "&before=" + std::to_string(jobs.back().id);
+            if (q.status) next += "&status=" + std::string(to_string(*q.status));
+            body["next"] = next;
+        }
+        send_json(res, 200, body);
+    });
+    http.Get(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
+        const auto id = job_id(req);
+        const std::optional<JobRecord> job = id ? s.jobs().get(*id) : std::nullopt;
+        if (!job) return not_found(res, "job");
+        send_json(res, 200, job_json(*job));
+    });
+    http.Get(R"(/v1/jobs/(\d+)/(image\.exr|image\.png|preview\.png))",
+             [&s](const httplib::Request& req, httplib::Response& res) { image(s, req, res); });
+    http.Get(R"(/v1/jobs/(\d+)/events)", [&s](const httplib::Request& req, httplib::Response& res) { events(s, req, res); });
+    http.Post(R"(/v1/jobs/(\d+):cancel)", [&s](const httplib::Request& req, httplib::Response& res) {
+        const auto id = job_id(req);
+        if (!id) return not_found(res, "job");
+        cancel_job(s, *id, res);
+    });
+    http.Delete(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
+        const auto id = job_id(req);
+        if (!id) return not_found(res, "job");
+        switch (s.jobs().remove(*id)) {
+            case JobService::Outcome::NotFound: return not_found(res, "job");
+            case JobService::Outcome::Conflict:
+                return send_error(res, 409, "conflict", "the job has not finished; cancel it first");
+            case JobService::Outcome::Ok: res.status = 204; return;
+        }
+    });
+}
+
+}  // namespace mist::server
