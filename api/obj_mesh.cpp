@@ -19,6 +19,9 @@ ObjMesh load_obj_mesh(const std::filesystem::path& path) {
         while (!msg.empty() && (msg.back() == '\n' || msg.back() == '\r')) msg.pop_back();
         throw std::runtime_error(msg.empty() ? "cannot parse OBJ file" : msg);
     }
+    // tinyobjloader drops a polygon with a bad index and only warns: that is an error here.
+    if (reader.Warning().find("invalid vertex index") != std::string::npos)
+        throw std::runtime_error("face refers to a missing vertex");
     const tinyobj::attrib_t& attrib = reader.GetAttrib();
     ObjMesh out;
     for (const tinyobj::material_t& m : reader.GetMaterials()) {

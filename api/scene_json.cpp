@@ -1,6 +1,8 @@
 #include "api/scene_json.h"
 
+#include <algorithm>
 #include <cfloat>
+#include <cmath>
 #include <fstream>
 #include <map>
 #include <sstream>
@@ -85,7 +87,7 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
             ok = ok && s.has_value();
         } else if (kind == "rotate") {
             const std::string rp = JsonReader::child(sp, "rotate");
-            const json& rot = step["rotate"];
+            const json& rot = step.at("rotate");
             if (!r.check_object(rot, rp, {"axis", "degrees"}, {"axis", "degrees"})) {
                 ok = false;
                 continue;
@@ -99,9 +101,9 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
                 m = Mat4::rotate(*axis, *deg) * m;
             }
             ok = ok && axis && deg;
-        } else {  // matrix
+        } else if (kind == "matrix") {
             const std::string mp = JsonReader::child(sp, "matrix");
-            const json& rows = step["matrix"];
+            const json& rows = step.at("matrix");
             if (!rows.is_array() || rows.size() != 4) {
                 r.error(mp, "must be 4 rows of 4 numbers (row-major)");
                 ok = false;
@@ -126,6 +128,8 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
                 ok = false;
             }
             m = mm * m;
+        } else {
+            ok = false;  // unknown step: check_object reported it
         }
     }
     Mat4 inv;
@@ -160,8 +164,29 @@ public:
             out.settings = settings_from_json(doc["settings"], "/settings", errors);
             for (auto& e : errors) m_r.error(e.location, e.message);
         }
+        sort_materials_by_name(out.scene);
         out.scene.location.file = m_options.source;
         return out;
+    }
+
+    /// A JSON object has no order, so materials are numbered in name order, OBJ materials
+    /// included; the writer names unnamed materials so that this order is the original one.
+    static void sort_materials_by_name(SceneDesc& scene) {
+        std::vector<uint32_t> order(scene.materials.size());
+        for (uint32_t i = 0; i < order.size(); ++i) order[i] = i;
+        std::stable_sort(order.begin(), order.end(), [&](uint32_t a, uint32_t b) {
+            return scene.materials[a].name < scene.materials[b].name;
+        });
+        std::vector<uint32_t> new_index(order.size());
+        std::vector<MaterialDesc> sorted;
+        for (uint32_t i = 0; i < order.size(); ++i) {
+            new_index[order[i]] = i;
+            sorted.push_back(std::move(scene.materials[order[i]]));
+        }
+        scene.materials = std::move(sorted);
+        for (MeshDesc& m : scene.meshes)
+            for (uint32_t& t : m.triangle_materials) t = new_index[t];
+        for (SphereDesc& s : scene.spheres) s.material = new_index[s.material];
     }
 
 private:
@@ -207,7 +232,7 @@ private:
             if (*type == "diffuse") {
                 m_r.check_object(m, p, {"type", "kd", "emission", "ambient"});
             } else if (*type == "phong") {
-                m_r.check_object(m, p, {"type", "kd", "ks", "shininess", "emission", "ambient"});
+                m_r.check_object(m, p, {"type", "kd", "ks", "shininess", "roughness", "emission", "ambient"});
             } else if (*type == "ggx") {
                 d.brdf = BrdfKind::Ggx;
                 m_r.check_object(m, p, {"type", "kd", "ks", "roughness", "shininess", "emission", "ambient"});
@@ -289,7 +314,10 @@ private:
         for (Vec3f& v : mesh.positions) v = m.apply_point(v);
         for (Vec3f& n : mesh.normals) {
             const Vec3f w = inv.apply_transpose_vector(n);
-            n = length(w) > 0 ? normalize(w) : w;
+            // Only renormalise what is not unit already: normalising a unit float vector again
+            // moves a third of them by an ulp, and round trips should be exact.
+            const float len = length(w);
+            n = std::abs(len - 1.0f) > 1e-6f ? w / len : w;
         }
         mesh.location.file = p;
         scene.meshes.push_back(std::move(mesh));
@@ -303,6 +331,11 @@ private:
         read_vec3_array(o, p, "vertices", mesh.positions);
         if (o.contains("normals")) {
             read_vec3_array(o, p, "normals", mesh.normals);
+            for (size_t k = 0; k < mesh.normals.size(); ++k)
+                if (!(length(mesh.normals[k]) > 0)) {
+                    m_r.error(JsonReader::child(p + "/normals", k), "must be non-zero");
+                    break;
+                }
             if (mesh.normals.size() != mesh.positions.size())
                 m_r.error(p + "/normals", "must have one normal per vertex (" + std::to_string(mesh.positions.size()) + ")");
         }
@@ -331,9 +364,9 @@ private:
             } else {
                 for (size_t k = 0; k < tm->size(); ++k) {
                     const json& v = (*tm)[k];
-                    if (!v.is_number_unsigned() || v.get<uint64_t>() >= palette.size()) {
+                    if (!v.is_number_integer() || v.get<int64_t>() < 0 || uint64_t(v.get<int64_t>()) >= palette.size()) {
                         m_r.error(JsonReader::child(p + "/triangle_materials", k),
-                                  "must be an index into materials (0.." + std::to_string(palette.size()) + ")");
+                                  "must be an index into materials (0.." + std::to_string(int64_t(palette.size()) - 1) + ")");
                         break;
                     }
                     mesh.triangle_materials.push_back(palette[v.get<size_t>()]);
@@ -440,7 +473,7 @@ private:
             }
             std::array<uint32_t, 3> tri{};
             for (size_t k = 0; k < 3; ++k) {
-                if (!t[k].is_number_unsigned() || t[k].get<uint64_t>() >= n) {
+                if (!t[k].is_number_integer() || t[k].get<int64_t>() < 0 || uint64_t(t[k].get<int64_t>()) >= n) {
                     m_r.error(JsonReader::child(tp, k), "index " + t[k].dump() + " out of range (" +
                                                             std::to_string(n) + " vertices)");
                     return;

@@ -44,7 +44,11 @@ JsonScene parse_scene_json_text(std::string_view text, const SceneJsonOptions& o
 JsonScene read_scene_json_file(const std::filesystem::path& path);
 
 /// Writes `scene` (and `settings`, when given, as the "settings" object) as a version-1
-/// document that parse_scene_json reads back to an equal SceneDesc.
+/// document that parse_scene_json reads back to an equal SceneDesc, bit for bit. Materials are a
+/// JSON object keyed by name, so the reader numbers them in name order (OBJ materials too);
+/// unnamed materials are written as "material_<zero-padded index>" to keep their order. A
+/// SceneDesc whose named materials are not in name order comes back reordered, every primitive
+/// keeping its material.
 nlohmann::json scene_to_json(const SceneDesc& scene, const RenderSettings* settings = nullptr);
 
 /// Parses JSON text with located syntax errors; shared by every JSON input.

@@ -31,11 +31,15 @@ json matrix(const Mat4& m) {
 }
 
 /// Unique names: the material's own where it has one, else "material_<index>".
+/// Unnamed ones get zero-padded numbers, so name order (the reader's order) is index order.
 std::vector<std::string> material_names(const SceneDesc& scene) {
     std::vector<std::string> names;
     std::set<std::string> used;
+    const size_t digits = std::to_string(scene.materials.size()).size();
     for (size_t i = 0; i < scene.materials.size(); ++i) {
-        std::string n = scene.materials[i].name.empty() ? "material_" + std::to_string(i) : scene.materials[i].name;
+        std::string number = std::to_string(i);
+        number.insert(0, digits - number.size(), '0');
+        std::string n = scene.materials[i].name.empty() ? "material_" + number : scene.materials[i].name;
         while (used.count(n)) n += "_" + std::to_string(i);
         used.insert(n);
         names.push_back(n);
@@ -49,7 +53,7 @@ json material_json(const MaterialDesc& m) {
     j["kd"] = rgb(m.diffuse);
     j["ks"] = rgb(m.specular);
     j["shininess"] = num(m.shininess);
-    if (m.brdf == BrdfKind::Ggx) j["roughness"] = num(m.roughness);
+    j["roughness"] = num(m.roughness);  // unused by phong, kept so conversions are lossless
     j["emission"] = rgb(m.emission);
     j["ambient"] = rgb(m.ambient);
     return j;
@@ -91,7 +95,7 @@ json scene_to_json(const SceneDesc& scene, const RenderSettings* settings) {
             json pal = json::array(), per = json::array();
             for (uint32_t id : palette) pal.push_back(names[id]);
             for (uint32_t id : m.triangle_materials)
-                per.push_back(std::find(palette.begin(), palette.end(), id) - palette.begin());
+                per.push_back(size_t(std::find(palette.begin(), palette.end(), id) - palette.begin()));
             o["materials"] = std::move(pal);
             o["triangle_materials"] = std::move(per);
         }

@@ -242,21 +242,22 @@ std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
             continue;
         }
         std::string text;
+        bool typed = false;
         switch (*kind) {
             case SettingKind::Choice:
-                if (value.is_string()) text = value.get<std::string>();
+                if ((typed = value.is_string())) text = value.get<std::string>();
                 break;
             case SettingKind::Integer:
-                if (value.is_number_integer()) text = value.dump();
+                if ((typed = value.is_number_integer())) text = value.dump();
                 break;
             case SettingKind::Number:
-                if (value.is_number()) text = value.dump();
+                if ((typed = value.is_number())) text = value.dump();
                 break;
             case SettingKind::Bool:
-                if (value.is_boolean()) text = value.get<bool>() ? "on" : "off";
+                if ((typed = value.is_boolean())) text = value.get<bool>() ? "on" : "off";
                 break;
         }
-        if (text.empty()) {
+        if (!typed) {
             static const char* expected[] = {"a string", "an integer", "a number", "true or false"};
             errors.push_back({where, "must be " + std::string(expected[int(*kind)]) + ", got " + value.dump()});
             continue;

@@ -23,10 +23,12 @@ public:
         if (selection == LightSelection::Power && total > 0) {
             for (size_t i = 0; i < n; ++i) m_pmf[i] = float(std::max(0.0f, powers[i]) / total);
         }
+        // The cdf is kept in double: in float, a light of relative power 1e-9 would have a
+        // positive pmf but an empty interval of u.
         m_cdf.resize(n);
         double acc = 0;
-        for (size_t i = 0; i < n; ++i) m_cdf[i] = float(acc += m_pmf[i]);
-        if (n) m_cdf.back() = 1.0f;
+        for (size_t i = 0; i < n; ++i) m_cdf[i] = acc += double(m_pmf[i]);
+        if (n) m_cdf.back() = 1.0;
     }
 
     bool empty() const { return m_pmf.empty(); }
@@ -35,7 +37,7 @@ public:
 
     /// Returns the chosen light for u in [0,1); lights of zero probability are never chosen.
     uint32_t sample(float u) const {
-        const auto it = std::upper_bound(m_cdf.begin(), m_cdf.end(), u);
+        const auto it = std::upper_bound(m_cdf.begin(), m_cdf.end(), double(u));
         uint32_t i = uint32_t(std::min<size_t>(it - m_cdf.begin(), m_cdf.size() - 1));
         while (i > 0 && m_pmf[i] == 0) --i;  // cdf plateaus: step back to a light that has mass
         return i;
@@ -43,7 +45,7 @@ public:
 
 private:
     std::vector<float> m_pmf;
-    std::vector<float> m_cdf;
+    std::vector<double> m_cdf;
 };
 
 }  // namespace mist

@@ -12,6 +12,11 @@
  * (the floor keeps Fresnel highlights sampled when ks is small), a GGX half vector with
  * density D(h) (n.h), reflected about h; the Jacobian of the reflection is 1 / (4 h.wi).
  * pdf = (1 - t) cos(theta_i) / pi + t D(h) (n.h) / (4 h.wi).
+ *
+ * Energy: the diffuse base is added to the Fresnel-weighted specular lobe without coupling (as
+ * the course defines the model), so at grazing angles the albedo can exceed 1 even when
+ * kd + ks <= 1 (measured: 1.39 for kd 0.9, ks 0.1, alpha 0.05 at 85 degrees). The specular
+ * lobe alone never exceeds 1.
  */
 #include <algorithm>
 #include <cmath>

@@ -8,8 +8,9 @@ namespace mist {
 
 /// Balance heuristic w_f = f / (f + g) (Veach 95, eq. 7 with one sample each).
 inline float balance_heuristic(float pdf_f, float pdf_g) {
-    const float sum = pdf_f + pdf_g;
-    return sum > 0 ? pdf_f / sum : 0.0f;
+    if (!(pdf_f > 0)) return 0.0f;
+    if (!(pdf_g > 0)) return 1.0f;
+    return 1.0f / (1.0f + pdf_g / pdf_f);  // no overflow of pdf_f + pdf_g for huge pdfs
 }
 
 /// Power heuristic w_f = f^beta / (f^beta + g^beta) (Veach 95, eq. 9); beta = 2 is the

@@ -57,11 +57,13 @@ inline float ggx_d(float cos_h, float alpha) {
 /// GGX half vector around +z: theta_h = atan(alpha sqrt(xi1) / sqrt(1 - xi1)), phi_h = 2 pi xi2.
 /// Its density over half vectors is D(h) cos(theta_h).
 inline Vec3f sample_ggx_half_vector(Vec2f u, float alpha) {
-    // cos^2 theta_h = 1 / (1 + tan^2) with tan^2 = alpha^2 xi1 / (1 - xi1), rearranged so that
-    // xi1 -> 1 gives cos -> 0 instead of 0/0.
-    const float cos2 = (1.0f - u.x) / (1.0f + (alpha * alpha - 1.0f) * u.x);
-    const float z = std::sqrt(std::clamp(cos2, 0.0f, 1.0f));
-    const float r = safe_sqrt(1.0f - z * z);
+    // cos^2 theta_h = 1 / (1 + tan^2) with tan^2 = alpha^2 xi1 / (1 - xi1), and sin^2 computed
+    // directly rather than as 1 - cos^2: for alpha below ~2e-4, 1 - cos^2 rounds to 0 in float
+    // and every half vector would collapse onto +z.
+    const float a2 = alpha * alpha;
+    const float denom = (1.0f - u.x) + a2 * u.x;
+    const float z = std::sqrt(std::clamp((1.0f - u.x) / denom, 0.0f, 1.0f));
+    const float r = std::sqrt(std::clamp(a2 * u.x / denom, 0.0f, 1.0f));
     const float phi = 2.0f * kPi * u.y;
     return {r * std::cos(phi), r * std::sin(phi), z};
 }

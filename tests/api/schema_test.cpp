@@ -91,7 +91,7 @@ TEST(Schema, RejectsInvalidDocuments) {
         R"({"version": 1, "camera": {"eye": [0,0,1], "look_at": [0,0,0], "fovy": 45, "width": 8, "height": 8}, "extra": 1})",
         R"({"version": 1, "camera": {"eye": [0,0,1], "look_at": [0,0,0], "fovy": 45, "width": 0, "height": 8}})",
         R"({"version": 1, "camera": {"eye": [0,0,1], "look_at": [0,0,0], "fovy": 45, "width": 8, "height": 8},
-            "materials": {"m": {"type": "phong", "roughness": 0.1}}})",
+            "materials": {"m": {"type": "diffuse", "ks": [0.5, 0.5, 0.5]}}})",
         R"({"version": 1, "camera": {"eye": [0,0,1], "look_at": [0,0,0], "fovy": 45, "width": 8, "height": 8},
             "objects": [{"type": "sphere", "center": [0,0,0], "radius": 0, "material": "m"}]})",
         R"({"version": 1, "camera": {"eye": [0,0,1], "look_at": [0,0,0], "fovy": 45, "width": 8, "height": 8},

@@ -1,0 +1,48 @@
+// Chi-square test of LightSampler::sample's frequencies against pmf() (STYLE.md section 5).
+#include "renderer/lights/light_sampler.h"
+
+#include <gtest/gtest.h>
+
+#include <vector>
+
+#include "renderer/sampling/rng.h"
+#include "tests/support/chi2.h"
+
+namespace mist {
+namespace {
+
+constexpr int kNumTests = 2;  // Šidák family: the two selections below
+
+void check_frequencies(LightSelection selection, uint64_t seed) {
+    const std::vector<float> powers = {1, 2, 0, 7, 0.5f, 0, 3, 0.01f, 40};
+    const LightSampler s(powers, selection);
+    const int n = 1'000'000;
+    std::vector<double> observed(powers.size(), 0), expected(powers.size(), 0);
+    Pcg32 rng(seed, 77);
+    for (int k = 0; k < n; ++k) observed[s.sample(rng.next_float())] += 1;
+    for (uint32_t i = 0; i < powers.size(); ++i) {
+        expected[i] = n * double(s.pmf(i));
+        if (s.pmf(i) == 0) {
+            EXPECT_EQ(observed[i], 0) << "light " << i << " has pmf 0";
+        }
+    }
+    const test::Chi2Statistic st = test::chi2_statistic(observed, expected);
+    const double threshold = test::sidak_significance(0.01, kNumTests);
+    std::string table;
+    for (uint32_t i = 0; i < powers.size(); ++i)
+        table += "  light " + std::to_string(i) + ": " + std::to_string(observed[i]) + " vs " +
+                 std::to_string(expected[i]) + "\n";
+    EXPECT_GE(st.p_value, threshold) << "chi2 " << st.statistic << " dof " << st.dof << "\n"
+                                     << table;
+    EXPECT_GE(st.dof, selection == LightSelection::Power ? 5 : 7);
+}
+
+TEST(LightSampler, UniformFrequenciesMatchPmfChi2) {
+    check_frequencies(LightSelection::Uniform, 1);
+}
+TEST(LightSampler, PowerFrequenciesMatchPmfChi2) {
+    check_frequencies(LightSelection::Power, 2);
+}
+
+}  // namespace
+}  // namespace mist

@@ -1,0 +1,70 @@
+// Chi-square tests of QuadLight::sample's directions from a reference point against
+// pdf_solid_angle (STYLE.md section 5), as a density over directions: pdf(wi) is
+// pdf_solid_angle(p, y) at the point y the ray p + t wi hits, 0 where it misses the light.
+#include "renderer/lights/quad_light.h"
+
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "tests/renderer/lights/quad_light_geometry.h"
+#include "tests/support/chi2.h"
+
+namespace mist {
+namespace {
+
+struct QuadCase {
+    std::string name;
+    QuadLight light;
+    Vec3f p;
+};
+
+std::vector<QuadCase> quad_cases() {
+    const QuadLight overhead = QuadLight::make({-0.5f, -0.5f, 1}, {1, 0, 0}, {0, 1, 0}, {1, 1, 1});
+    const QuadLight large = QuadLight::make({-3, -2, 0.4f}, {6, 0, 0}, {0, 4, 0}, {1, 1, 1});
+    const QuadLight tilted =
+        QuadLight::make({1.0f, -0.4f, 0.1f}, {0.2f, 0.1f, 0.9f}, {0.1f, 0.8f, -0.1f}, {1, 1, 1});
+    // Emits towards -y; spans the reference point's horizon.
+    const QuadLight wall = QuadLight::make({-1, 1, -1.5f}, {0, 0, 2.5f}, {2, 0.3f, 0}, {1, 1, 1});
+    return {
+        {"OverheadSquare", overhead, {0.1f, -0.2f, 0}},
+        {"OverheadSquareFar", overhead, {2.0f, 1.0f, -2.0f}},  // small, oblique
+        {"LargeAndClose", large, {0.3f, 0.1f, 0}},             // most of the upper hemisphere
+        {"TiltedParallelogram", tilted, {2.5f, 0.1f, 0.3f}},
+        {"TiltedParallelogramGrazing", tilted, {1.3f, 0.2f, 0.6f}},
+        {"WallAcrossTheHorizon", wall, {0.2f, -0.3f, 0.1f}},
+    };
+}
+
+const std::vector<QuadCase>& cases() {
+    static const std::vector<QuadCase> c = quad_cases();
+    return c;
+}
+
+class QuadLightChi2 : public testing::TestWithParam<QuadCase> {};
+
+TEST_P(QuadLightChi2, SampledDirectionsMatchSolidAnglePdf) {
+    const QuadCase& c = GetParam();
+    const QuadLight& l = c.light;
+    ASSERT_GT(dot(c.p - l.corner, l.normal), 0) << "the reference point must face the light";
+    test::Chi2Options o;
+    o.name = "quad_light_" + c.name;
+    o.num_tests = int(cases().size());
+    const test::Chi2Result r = test::chi2_sphere_test(
+        [&](Vec2f u, float) -> std::optional<Vec3f> {
+            const LightSample s = l.sample(c.p, u);
+            if (!s.valid()) return std::nullopt;
+            return s.wi;
+        },
+        [&](Vec3f wi) { return test::quad_direction_pdf(l, c.p, wi); }, o);
+    EXPECT_TRUE(r.passed) << r.message;
+    EXPECT_EQ(r.failed_samples, 0);
+    EXPECT_NEAR(r.pdf_integral, 1.0, 1e-3) << r.message;
+}
+
+INSTANTIATE_TEST_SUITE_P(QuadLight, QuadLightChi2, testing::ValuesIn(cases()),
+                         [](const testing::TestParamInfo<QuadCase>& i) { return i.param.name; });
+
+}  // namespace
+}  // namespace mist
