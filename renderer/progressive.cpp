@@ -16,22 +16,32 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
     // spp == 0: no sample bound, only time (or one pass when there is no time budget either).
     const uint32_t target = budget.spp > 0 ? budget.spp : (timed ? std::numeric_limits<uint32_t>::max() : 1u);
     RenderResult result;
+    result.spp_done = budget.first_spp;
+    uint32_t rendered = 0;  // by this call
     uint32_t pass_spp = 1;
+    Film scratch;
     while (result.spp_done < target) {
         uint32_t n = std::min(pass_spp, target - result.spp_done);
-        if (timed && result.spp_done > 0) {
+        if (timed && rendered > 0) {
             const double elapsed = std::chrono::duration<double>(Clock::now() - start).count();
             const double remaining = budget.seconds - elapsed;
             if (remaining <= 0) break;
-            const double per_spp = elapsed / double(result.spp_done);
+            const double per_spp = elapsed / double(rendered);
             const double fits = per_spp > 0 ? remaining / per_spp : double(n);
             if (fits < 1.0) break;
             n = uint32_t(std::min<double>(n, std::floor(fits)));
         }
-        const PassStats pass = render_pass(scene, settings, film, result.spp_done, n, control);
+        Film* target_film = &film;
+        if (budget.whole_passes) {
+            scratch = Film(film.width(), film.height(), film.has_technique_aovs());
+            target_film = &scratch;
+        }
+        const PassStats pass = render_pass(scene, settings, *target_film, result.spp_done, n, control);
         result.stats.add(pass, film.width());
         if (pass.canceled) break;
+        if (budget.whole_passes) film.merge(scratch);
         result.spp_done += n;
+        rendered += n;
         result.seconds = std::chrono::duration<double>(Clock::now() - start).count();
         if (on_pass) on_pass(result.spp_done, result);
         pass_spp = std::min(pass_spp * 2, kMaxPassSpp);

@@ -14,12 +14,18 @@ inline constexpr uint32_t kMaxPassSpp = 64;
 struct RenderBudget {
     uint32_t spp = 1;      ///< samples per pixel to reach; 0 = no bound (time decides)
     double seconds = 0;    ///< > 0: stop when this much wall time is spent
+    /// Samples [0, first_spp) are already in the film (a resumed checkpoint); rendering goes on
+    /// from sample index first_spp, so the result matches an uninterrupted render statistically.
+    uint32_t first_spp = 0;
+    /// Render each pass into a scratch film and merge it only when complete, so that after a
+    /// cancel the film holds exactly the completed passes (what a checkpoint needs).
+    bool whole_passes = false;
 };
 
 struct RenderResult {
     PassStats stats;
-    uint32_t spp_done = 0;
-    double seconds = 0;
+    uint32_t spp_done = 0;  ///< samples per pixel in the film, first_spp included
+    double seconds = 0;     ///< of this call
 };
 
 /// Called after every pass with the samples per pixel done so far.

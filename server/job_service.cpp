@@ -6,6 +6,7 @@
 #include <chrono>
 
 #include "api/render_stats.h"
+#include "renderer/film/film_file.h"
 #include "renderer/film/image_io.h"
 #include "renderer/progressive.h"
 
@@ -40,12 +41,11 @@ JobService::JobService(const ServerConfig& config, Metrics& metrics)
 JobService::~JobService() { stop(); }
 
 void JobService::start() {
-    // Recovery: a job that was running when the server died runs again from the start (its
-    // passes were not checkpointed); queued jobs keep their place.
+    // Recovery: a job that was running when the server died runs again, from its last
+    // checkpoint (at most ~10 s of passes old) if it has one; queued jobs keep their place.
     for (JobRecord& job : m_store->unfinished()) {
         if (job.status == JobStatus::Running) {
             job.status = JobStatus::Queued;
-            job.spp_done = 0;
             m_store->update(job);
             spdlog::info("job {}: was running at shutdown; queued again", job.id);
         }
@@ -228,19 +228,36 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
         const std::filesystem::path dir = job_dir(job.id);
         std::filesystem::create_directories(dir);
         Film film(scene->camera.width, scene->camera.height, req.settings.technique_aovs);
-        const RenderBudget budget{uint32_t(req.settings.spp), m_config.job_time_limit_seconds};
+        RenderBudget budget{uint32_t(req.settings.spp), m_config.job_time_limit_seconds};
+        // Passes land in the film only when complete, so the film is always a valid checkpoint:
+        // after a shutdown or a crash the job resumes from its last one.
+        budget.whole_passes = true;
+        const std::filesystem::path checkpoint = dir / "checkpoint.film";
+        if (auto resumed = load_film(checkpoint, film.width(), film.height(), film.has_technique_aovs());
+            resumed && resumed->spp_done < budget.spp) {
+            film = std::move(resumed->film);
+            budget.first_spp = resumed->spp_done;
+            live->spp_done = budget.first_spp;
+            spdlog::info("job {}: resuming from a checkpoint at {} spp", job.id, budget.first_spp);
+        }
         const int threads = m_config.render_threads > 0 ? m_config.render_threads : tbb::this_task_arena::max_concurrency();
         tbb::task_arena arena(threads);
         auto last_preview = std::chrono::steady_clock::now();
+        auto last_checkpoint = last_preview;
         RenderResult result;
         arena.execute([&] {
             result = render_progressive(*scene, req.settings, film, budget, &live->control,
                                         [&](uint32_t done, const RenderResult&) {
                                             live->spp_done = done;
+                                            if (done >= budget.spp) return;
                                             const auto now = std::chrono::steady_clock::now();
-                                            if (now - last_preview > std::chrono::milliseconds(500) && done < budget.spp) {
+                                            if (now - last_preview > std::chrono::milliseconds(500)) {
                                                 write_image_atomically(dir / "preview.png", film, req.settings.gamma);
                                                 last_preview = now;
+                                            }
+                                            if (now - last_checkpoint > std::chrono::seconds(10)) {
+                                                save_film(checkpoint, film, done);
+                                                last_checkpoint = now;
                                             }
                                         });
         });
@@ -251,17 +268,21 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
         m_metrics.invalid_negative += result.stats.invalid.negative;
         job.spp_done = result.spp_done;
 
+        std::error_code ec;
         if (live->user_canceled) {
             job.stats = render_stats_json(result, film);
+            std::filesystem::remove(checkpoint, ec);
             return finish(job, JobStatus::Canceled, "canceled", "canceled while running");
         }
-        if (result.stats.canceled) {  // server shutdown: run again after the restart
+        if (result.stats.canceled) {  // server shutdown: checkpoint, and go on after the restart
+            save_film(checkpoint, film, result.spp_done);
             job.status = JobStatus::Queued;
-            job.spp_done = 0;
             m_store->update(job);
-            spdlog::info("job {}: interrupted by shutdown; stays queued", job.id);
+            spdlog::info("job {}: interrupted by shutdown at {} spp; checkpointed, stays queued", job.id,
+                         result.spp_done);
             return;
         }
+        std::filesystem::remove(checkpoint, ec);
         job.stats = render_stats_json(result, film);
         if (result.spp_done < budget.spp) {
             return finish(job, JobStatus::Failed, "time_limit",
@@ -271,7 +292,6 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
         if (req.write_exr) write_image_atomically(dir / "image.exr", film, req.settings.gamma);
         if (req.write_png) write_image_atomically(dir / "image.png", film, req.settings.gamma);
         // The final image replaces the preview.
-        std::error_code ec;
         std::filesystem::remove(dir / "preview.png", ec);
         if (req.write_png) std::filesystem::copy_file(dir / "image.png", dir / "preview.png", ec);
         finish(job, JobStatus::Succeeded, "", "");
