@@ -25,6 +25,7 @@ const char* default_code(int status) {
         case 401: return "unauthorized";
         case 404: return "not_found";
         case 405: return "method_not_allowed";
+        case 411: return "length_required";
         case 408: return "request_timeout";
         case 413: return "payload_too_large";
         case 414: return "uri_too_long";
@@ -63,13 +64,20 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
                 return httplib::Server::HandlerResponse::Handled;
             }
         }
-        // cpp-httplib answers 400 to a POST without Content-Length before any route runs, and
-        // `curl -X POST .../v1/jobs/7:cancel` sends none: a body-less cancel is handled here.
-        static const std::regex cancel_path(R"(/v1/jobs/(\d{1,18}):cancel)");
-        std::smatch m;
-        if (req.method == "POST" && !req.has_header("Content-Length") && !req.has_header("Transfer-Encoding") &&
-            std::regex_match(req.path, m, cancel_path)) {
-            cancel_job(*this, std::stoll(m[1].str()), res);
+        // cpp-httplib enforces --max-body only through Content-Length: a chunked or unframed
+        // body would be read whole into memory. Bodies must announce their length (411), except
+        // that a body-less POST .../:cancel (what `curl -X POST` sends) is handled right here,
+        // since httplib would otherwise wait for a body until the read timeout.
+        const bool may_have_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+        if (may_have_body && !req.has_header("Content-Length")) {
+            static const std::regex cancel_path(R"(/v1/jobs/(\d{1,18}):cancel)");
+            std::smatch m;
+            if (!req.has_header("Transfer-Encoding") && std::regex_match(req.path, m, cancel_path)) {
+                cancel_job(*this, std::stoll(m[1].str()), res);
+                return httplib::Server::HandlerResponse::Handled;
+            }
+            res.set_header("Connection", "close");
+            send_error(res, 411, "length_required", "send the request body with a Content-Length header");
             return httplib::Server::HandlerResponse::Handled;
         }
         return httplib::Server::HandlerResponse::Unhandled;

@@ -136,8 +136,8 @@ JobService::Outcome JobService::cancel(int64_t id, JobRecord& after) {
         return Outcome::Conflict;
     }
     if (job->status == JobStatus::Queued) {
+        // Still under the lock: a worker that already popped this id must read "canceled".
         m_queue.remove(id);
-        lock.unlock();
         finish(*job, JobStatus::Canceled, "canceled", "canceled while queued");
         after = *job;
         return Outcome::Ok;
@@ -170,9 +170,10 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
     job.finished_at = unix_now();
     job.error_code = code;
     job.error_message = message;
-    m_store->update(job);
+    // Counters first: a client that sees the final status then reads /metrics finds it counted.
     m_metrics.jobs_finished[size_t(status)]++;
     if (job.started_at > 0) m_metrics.job_duration_seconds.observe(job.finished_at - job.started_at);
+    m_store->update(job);
     if (status == JobStatus::Succeeded) spdlog::info("job {}: succeeded ({} spp)", job.id, job.spp_done);
     else spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
 }

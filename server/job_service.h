@@ -73,6 +73,7 @@ private:
 
     void worker_loop();
     void run_job(JobRecord job, const std::shared_ptr<LiveJob>& live);
+    /// Records the final status. Takes no lock of its own (callers may hold m_state_mutex).
     void finish(JobRecord& job, JobStatus status, const std::string& code, const std::string& message);
 
     ServerConfig m_config;

@@ -40,6 +40,29 @@ struct Material {
     Rgb kd, ks;
     float shininess = 1;
 
+    /// Constructors for the BSDF part (what scene_build.cpp and the tests use).
+    static Material make_lambert(Rgb kd) {
+        Material m;
+        m.type = MaterialType::Lambert;
+        m.lambert = {kd};
+        m.kd = kd;
+        return m;
+    }
+    static Material make_phong(Rgb kd, Rgb ks, float shininess) {
+        Material m;
+        m.type = MaterialType::Phong;
+        m.phong = Phong::make(kd, ks, shininess);
+        m.kd = kd, m.ks = ks, m.shininess = shininess;
+        return m;
+    }
+    static Material make_ggx(Rgb kd, Rgb ks, float roughness) {
+        Material m;
+        m.type = MaterialType::Ggx;
+        m.ggx = Ggx::make(kd, ks, roughness);
+        m.kd = kd, m.ks = ks;
+        return m;
+    }
+
     bool is_emissive() const { return !is_black(emission); }
     bool reflects() const { return type != MaterialType::Black; }
 

@@ -11,26 +11,19 @@ namespace {
 
 Material make_material(const MaterialDesc& d) {
     Material m;
+    switch (d.brdf) {
+        case BrdfKind::Phong:
+            m = is_black(d.specular) ? Material::make_lambert(d.diffuse)
+                                     : Material::make_phong(d.diffuse, d.specular, d.shininess);
+            break;
+        case BrdfKind::Ggx: m = Material::make_ggx(d.diffuse, d.specular, d.roughness); break;
+    }
     m.emission = d.emission;
     m.ambient = d.ambient;
+    // The raytracer's Blinn-Phong reads these for every BSDF type.
     m.kd = d.diffuse;
     m.ks = d.specular;
     m.shininess = d.shininess;
-    switch (d.brdf) {
-        case BrdfKind::Phong:
-            if (is_black(d.specular)) {
-                m.type = MaterialType::Lambert;
-                m.lambert = {d.diffuse};
-            } else {
-                m.type = MaterialType::Phong;
-                m.phong = Phong::make(d.diffuse, d.specular, d.shininess);
-            }
-            break;
-        case BrdfKind::Ggx:
-            m.type = MaterialType::Ggx;
-            m.ggx = Ggx::make(d.diffuse, d.specular, d.roughness);
-            break;
-    }
     return m;
 }
 

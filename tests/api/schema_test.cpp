@@ -3,7 +3,6 @@
 // scripts/validate-json-schema), and the settings schema lists exactly the keys and defaults of
 // api/settings.cpp.
 #include <gtest/gtest.h>
-#include <sys/wait.h>
 
 #include <cstdio>
 #include <fstream>
@@ -14,29 +13,16 @@
 #include "api/scene_json.h"
 #include "api/settings.h"
 #include "renderer/scene/scene.h"
+#include "tests/support/process.h"
 #include "tests/support/test_paths.h"
 
 namespace mist::test {
 namespace {
 
-struct Validation {
-    int exit_code = -1;
-    std::string output;
-};
-
-Validation validate(const std::string& kind, const std::vector<std::filesystem::path>& files) {
+RunResult validate(const std::string& kind, const std::vector<std::filesystem::path>& files) {
     std::string cmd = (source_dir() / "scripts" / "validate-json-schema").string() + " " + kind;
     for (const auto& f : files) cmd += " '" + f.string() + "'";
-    cmd += " 2>&1";
-    Validation v;
-    FILE* p = popen(cmd.c_str(), "r");
-    if (!p) return v;
-    char buf[4096];
-    size_t n;
-    while ((n = fread(buf, 1, sizeof buf, p)) > 0) v.output.append(buf, n);
-    const int status = pclose(p);
-    v.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-    return v;
+    return run_command(cmd);
 }
 
 std::vector<std::filesystem::path> shipped_json_scenes() {
@@ -54,7 +40,7 @@ nlohmann::json read_json(const std::filesystem::path& p) {
 TEST(Schema, ShippedScenesValidate) {
     const auto scenes = shipped_json_scenes();
     ASSERT_GE(scenes.size(), 4u) << "the Cornell box, Veach, GGX and mesh examples";
-    const Validation v = validate("scene", scenes);
+    const RunResult v = validate("scene", scenes);
     EXPECT_EQ(v.exit_code, 0) << v.output;
 }
 
@@ -80,7 +66,7 @@ TEST(Schema, ConvertedCourseScenesValidate) {
         std::ofstream(out) << scene_to_json(s.scene, &settings).dump();
         written.push_back(out);
     }
-    const Validation v = validate("scene", written);
+    const RunResult v = validate("scene", written);
     EXPECT_EQ(v.exit_code, 0) << v.output;
 }
 
@@ -104,7 +90,7 @@ TEST(Schema, RejectsInvalidDocuments) {
         const auto path = output_dir() / "schema" / ("invalid_" + std::to_string(index++) + ".json");
         std::filesystem::create_directories(path.parent_path());
         std::ofstream(path) << d;
-        const Validation v = validate("scene", {path});
+        const RunResult v = validate("scene", {path});
         EXPECT_EQ(v.exit_code, 1) << d << "\n" << v.output;
         SceneJsonOptions options;
         options.base_dir = path.parent_path();
@@ -142,7 +128,7 @@ TEST(Schema, SettingsFileValidates) {
     const auto path = output_dir() / "schema" / "settings.json";
     std::filesystem::create_directories(path.parent_path());
     std::ofstream(path) << settings_to_json(RenderSettings{}).dump();
-    const Validation v = validate("settings", {path});
+    const RunResult v = validate("settings", {path});
     EXPECT_EQ(v.exit_code, 0) << v.output;
 }
 

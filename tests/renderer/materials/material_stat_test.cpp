@@ -20,27 +20,9 @@ struct MaterialCase {
     float theta_o_deg = 0;
 };
 
-Material lambert(Rgb kd) {
-    Material m;
-    m.type = MaterialType::Lambert;
-    m.lambert = Lambert{kd};
-    return m;
-}
-
-Material phong(Rgb kd, Rgb ks, float shininess) {
-    Material m;
-    m.type = MaterialType::Phong;
-    m.phong = Phong::make(kd, ks, shininess);
-    return m;
-}
-
-Material ggx(Rgb kd, Rgb ks, float alpha) {
-    Material m;
-    m.type = MaterialType::Ggx;
-    m.ggx = Ggx::make(kd, ks, alpha);
-    return m;
-}
-
+Material lambert(Rgb kd) { return Material::make_lambert(kd); }
+Material phong(Rgb kd, Rgb ks, float shininess) { return Material::make_phong(kd, ks, shininess); }
+Material ggx(Rgb kd, Rgb ks, float alpha) { return Material::make_ggx(kd, ks, alpha); }
 Rgb grey(float v) {
     return {v, v, v};
 }

@@ -18,24 +18,9 @@ namespace {
 
 constexpr float kOneMinus = 0x1.fffffep-1f;  // largest float below 1, a value next_float returns
 
-Material lambert(Rgb kd) {
-    Material m;
-    m.type = MaterialType::Lambert;
-    m.lambert = Lambert{kd};
-    return m;
-}
-Material phong(Rgb kd, Rgb ks, float s) {
-    Material m;
-    m.type = MaterialType::Phong;
-    m.phong = Phong::make(kd, ks, s);
-    return m;
-}
-Material ggx(Rgb kd, Rgb ks, float alpha) {
-    Material m;
-    m.type = MaterialType::Ggx;
-    m.ggx = Ggx::make(kd, ks, alpha);
-    return m;
-}
+Material lambert(Rgb kd) { return Material::make_lambert(kd); }
+Material phong(Rgb kd, Rgb ks, float s) { return Material::make_phong(kd, ks, s); }
+Material ggx(Rgb kd, Rgb ks, float alpha) { return Material::make_ggx(kd, ks, alpha); }
 Rgb grey(float v) {
     return {v, v, v};
 }

@@ -1,0 +1,221 @@
+// Strategy presets and the comparison run: one Embree build, the reference, then each strategy
+// under the same budget and seed, with a convergence checkpoint at every power-of-two spp.
+#include "api/comparison.h"
+
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <set>
+#include <stdexcept>
+
+#include "api/diagnostics.h"
+#include "api/comparison_reference.h"
+#include "renderer/scene/scene.h"
+
+namespace mist {
+namespace {
+
+std::vector<SettingAssignment> preset(std::initializer_list<std::pair<const char*, const char*>> kv,
+                                      const std::string& name) {
+    std::vector<SettingAssignment> out;
+    for (const auto& [k, v] : kv) out.push_back({k, v, "strategy " + name});
+    return out;
+}
+
+const std::vector<Strategy>& presets() {
+    static const std::vector<Strategy> list = [] {
+        std::vector<Strategy> s;
+        // Every preset is a path tracer: the strategies are its sampling techniques (a .test
+        // file without an integrator line would otherwise compare the course's raytracer).
+        auto add = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> kv) {
+            std::vector<SettingAssignment> overrides = preset({{"integrator", "pathtracer"}}, name);
+            for (SettingAssignment& a : preset(kv, name)) overrides.push_back(std::move(a));
+            s.push_back({name, std::move(overrides)});
+        };
+        add("uniform", {{"importance_sampling", "hemisphere"}, {"nee", "off"}});
+        add("cosine", {{"importance_sampling", "cosine"}, {"nee", "off"}});
+        add("brdf", {{"importance_sampling", "brdf"}, {"nee", "off"}});
+        add("nee", {{"importance_sampling", "brdf"}, {"nee", "on"}});
+        add("mis-balance", {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}});
+        add("mis", {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "power"},
+                    {"mis_power", "2"}});
+        return s;
+    }();
+    return list;
+}
+
+RenderSettings strategy_settings(const RenderSettings& base, const Strategy& s) {
+    RenderSettings out = base;
+    apply_settings(out, s.overrides);
+    return out;
+}
+
+}  // namespace
+
+const std::vector<std::string>& strategy_preset_names() {
+    static const std::vector<std::string> names = [] {
+        std::vector<std::string> n;
+        for (const Strategy& s : presets()) n.push_back(s.name);
+        return n;
+    }();
+    return names;
+}
+
+std::optional<Strategy> strategy_preset(std::string_view name) {
+    for (const Strategy& s : presets())
+        if (s.name == name) return s;
+    return std::nullopt;
+}
+
+std::vector<Strategy> parse_strategies(std::string_view list, const std::string& location) {
+    std::vector<Strategy> out;
+    std::vector<Diagnostic> errors;
+    std::set<std::string> seen;
+    size_t start = 0;
+    while (start <= list.size()) {
+        size_t end = list.find(',', start);
+        if (end == std::string_view::npos) end = list.size();
+        std::string name(list.substr(start, end - start));
+        name.erase(0, name.find_first_not_of(' '));
+        name.erase(name.find_last_not_of(' ') + 1);
+        start = end + 1;
+        if (name.empty()) continue;
+        if (auto s = strategy_preset(name)) {
+            if (!seen.insert(name).second)
+                errors.push_back({location, "strategy '" + name + "' is listed twice"});
+            else
+                out.push_back(*s);
+            continue;
+        }
+        std::string msg = "unknown strategy '" + name + "'";
+        if (auto near = closest_name(name, strategy_preset_names())) msg += "; did you mean '" + *near + "'?";
+        else {
+            msg += " (known:";
+            for (const std::string& n : strategy_preset_names()) msg += " " + n;
+            msg += ")";
+        }
+        errors.push_back({location, msg});
+    }
+    if (out.empty() && errors.empty()) errors.push_back({location, "no strategies given"});
+    if (!errors.empty()) throw InputError(errors);
+    return out;
+}
+
+ComparisonResult run_comparison(const ComparisonRequest& req, const ComparisonProgressCallback& progress,
+                                RenderControl* control) {
+    if ((req.budget.spp > 0) == (req.budget.seconds > 0))
+        throw InputError("budget", "give exactly one of spp and seconds");
+    if (req.strategies.empty()) throw InputError("strategies", "no strategies given");
+    if (req.threads > 0) {
+        tbb::task_arena arena(req.threads);
+        ComparisonResult r;
+        arena.execute([&] {
+            ComparisonRequest inner = req;
+            inner.threads = 0;
+            r = run_comparison(inner, progress, control);
+        });
+        r.threads = req.threads;
+        return r;
+    }
+
+    // Validate every override before the (possibly long) renders start.
+    std::vector<RenderSettings> settings;
+    for (const Strategy& s : req.strategies) settings.push_back(strategy_settings(req.base, s));
+
+    ComparisonResult result;
+    result.budget = req.budget;
+    result.threads = tbb::this_task_arena::max_concurrency();
+    result.gamma = req.base.gamma;
+    std::unique_ptr<Scene> scene;
+    try {
+        scene = build_scene(req.scene);
+    } catch (const std::invalid_argument& e) {
+        throw InputError("", e.what());
+    }
+    result.width = scene->camera.width;
+    result.height = scene->camera.height;
+
+    const bool render_ref = req.reference.kind == ReferenceSpec::Kind::Render;
+    const int stages = int(req.strategies.size()) + (render_ref ? 1 : 0);
+    int stage = 0;
+    auto report = [&](const std::string& name, uint32_t spp, double seconds) {
+        if (progress) progress({stage, stages, name, spp, seconds});
+    };
+
+    ReferenceResult& ref = result.reference;
+    ref.kind = req.reference.kind;
+    if (req.reference.kind == ReferenceSpec::Kind::File) {
+        ref.file = req.reference.file.string();
+        ref.film = read_reference_exr(req.reference.file, result.width, result.height);
+    } else if (render_ref) {
+        if (req.reference.spp == 0) throw InputError("reference", "spp must be >= 1");
+        auto s = strategy_preset(req.reference.strategy);
+        if (!s) throw InputError("reference", "unknown strategy '" + req.reference.strategy + "'");
+        ref.strategy = s->name;
+        ref.settings = strategy_settings(req.base, *s);
+        // A seed of its own: with the strategies' seed, the reference's first samples would be
+        // those of the same-settings strategy, correlating the two and breaking the Z-test.
+        ref.settings.seed = req.base.seed ^ 0x5eed5eed5eed5eedull;
+        ref.film = Film(result.width, result.height, false);
+        const RenderResult r = render_progressive(
+            *scene, ref.settings, ref.film, RenderBudget{req.reference.spp, 0}, control,
+            [&](uint32_t done, const RenderResult& so_far) { report("reference", done, so_far.seconds); });
+        ref.spp = r.spp_done;
+        ref.seconds = r.seconds;
+        if (r.stats.canceled) {
+            result.canceled = true;
+            return result;
+        }
+        ++stage;
+    }
+    const Film* reference = ref.present() ? &ref.film : nullptr;
+
+    for (size_t i = 0; i < req.strategies.size(); ++i, ++stage) {
+        StrategyResult sr;
+        sr.strategy = req.strategies[i];
+        sr.settings = settings[i];
+        sr.film = Film(result.width, result.height, false);
+        // Rendered in segments that end at 1, 2, 4, ... spp, each resuming the sample sequence
+        // where the last stopped (RenderBudget::first_spp), so the film is the one a single
+        // render would give, and a convergence checkpoint is taken after each segment (outside
+        // the timed part). Under a time budget spp doubling is, roughly, time doubling.
+        const bool timed = req.budget.seconds > 0;
+        uint32_t next = 1;
+        while (true) {
+            RenderBudget budget;
+            budget.first_spp = sr.render.spp_done;
+            budget.spp = timed ? next : std::min(next, req.budget.spp);
+            budget.seconds = timed ? req.budget.seconds - sr.render.seconds : 0;
+            if (timed && budget.seconds <= 0) break;
+            const double before = sr.render.seconds;
+            const RenderResult r = render_progressive(
+                *scene, sr.settings, sr.film, budget, control, [&](uint32_t done, const RenderResult& so_far) {
+                    report(sr.strategy.name, done, before + so_far.seconds);
+                });
+            sr.render.stats.add(r.stats, result.width);
+            sr.render.spp_done = r.spp_done;
+            sr.render.seconds += r.seconds;
+            if (r.stats.canceled) break;
+            const ErrorMetrics m = error_metrics(sr.film, reference);
+            sr.convergence.push_back({sr.render.spp_done, sr.render.seconds, m.mse, m.relmse});
+            if (!timed && sr.render.spp_done >= req.budget.spp) break;
+            if (timed && sr.render.spp_done < budget.spp) break;  // the time ran out
+            next = next >= (1u << 30) ? next : next * 2;
+        }
+        if (sr.render.stats.canceled) {
+            result.canceled = true;
+            return result;
+        }
+        sr.metrics = error_metrics(sr.film, reference);
+        if (reference) sr.consistency = consistency_check(sr.film, *reference);
+        const double cost = sr.metrics.relmse * std::max(sr.render.seconds, 1e-9);
+        sr.efficiency = cost > 0 ? 1.0 / cost : 0;
+        result.strategies.push_back(std::move(sr));
+    }
+    double best = 0;
+    for (const StrategyResult& s : result.strategies) best = std::max(best, s.efficiency);
+    for (StrategyResult& s : result.strategies) s.efficiency_ratio = best > 0 ? s.efficiency / best : 0;
+    return result;
+}
+
+}  // namespace mist

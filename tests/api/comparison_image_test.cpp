@@ -1,0 +1,109 @@
+// Comparison jobs on the course scenes: the lecture's orderings of the strategies as
+// statistically robust facts (fixed seeds, thresholds from the statistics, not tuned).
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+
+#include "api/comparison.h"
+#include "tests/support/render_helpers.h"
+#include "tests/support/test_paths.h"
+
+namespace mist {
+namespace {
+
+// One-sided level of the paired tests below: P(Z > 4) = 3e-5 under "no difference".
+constexpr double kPairedZ = 4.0;
+
+ComparisonRequest course_request(const char* file, int width, const char* strategies, uint32_t spp,
+                                 uint32_t reference_spp) {
+    test::LoadedScene s = test::load_test_file(test::cse168_dir() / "scenes" / file);
+    test::scale_resolution(s.desc.camera, width);
+    ComparisonRequest req;
+    req.scene = s.desc;
+    req.base = s.settings;
+    req.base.seed = 1234;
+    req.strategies = parse_strategies(strategies, "test");
+    req.budget.spp = spp;
+    req.reference.kind = ReferenceSpec::Kind::Render;
+    req.reference.spp = reference_spp;
+    return req;
+}
+
+// Paired test over pixels that strategy `worse` has a larger relMSE than `better`: with
+// d_i = relMSE_worse(i) - relMSE_better(i), pixels are rendered independently (the random
+// numbers depend on (seed, pixel, sample)), so the d_i are independent and, by the CLT for
+// independent summands, mean(d) / (sd(d) / sqrt(N)) is approximately standard normal when the
+// expected relMSEs are equal. The reference's own error is common to both and cancels in
+// expectation (E (x - r)^2 = var x + E (r - mu)^2 for independent x, r), so a modest reference
+// suffices. Squared errors are heavy-tailed at low spp (rare light hits), which costs power:
+// the sizes below were chosen for power (many pixels, spp past the firefly regime), the
+// threshold stays kPairedZ.
+double paired_z(const ComparisonResult& r, const StrategyResult& worse, const StrategyResult& better) {
+    double sum = 0, sum2 = 0;
+    const double n = double(r.width) * r.height;
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x) {
+            const double d = pixel_relmse(worse.film, &r.reference.film, x, y) -
+                             pixel_relmse(better.film, &r.reference.film, x, y);
+            sum += d, sum2 += d * d;
+        }
+    const double mean = sum / n, var = (sum2 - sum * sum / n) / (n - 1);
+    return mean / std::sqrt(var / n);
+}
+
+const StrategyResult& find(const ComparisonResult& r, const std::string& name) {
+    for (const StrategyResult& s : r.strategies)
+        if (s.strategy.name == name) return s;
+    throw std::runtime_error("no strategy " + name);
+}
+
+TEST(ComparisonImage, CosineBeatsUniformOnDiffuseCornellBox) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ComparisonResult r =
+        run_comparison(course_request("hw3/cornellSimple.test", 64, "uniform,cosine", 256, 256));
+    const StrategyResult& u = find(r, "uniform");
+    const StrategyResult& c = find(r, "cosine");
+    const double z = paired_z(r, u, c);
+    std::printf("cornellSimple 64px 256spp: relMSE uniform %.4g cosine %.4g, paired z %.2f (%.2f s)\n",
+                u.metrics.relmse, c.metrics.relmse, z, test::seconds_since(t0));
+    EXPECT_LT(c.metrics.relmse, u.metrics.relmse);
+    EXPECT_GT(z, kPairedZ);
+}
+
+TEST(ComparisonImage, MisBeatsNeeAndBrdfOnVeachScene) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ComparisonResult r = run_comparison(course_request("hw4/mis.test", 96, "brdf,nee,mis", 64, 256));
+    const StrategyResult& b = find(r, "brdf");
+    const StrategyResult& n = find(r, "nee");
+    const StrategyResult& m = find(r, "mis");
+    const double zb = paired_z(r, b, m), zn = paired_z(r, n, m);
+    std::printf("mis.test 96px 64spp: relMSE brdf %.4g nee %.4g mis %.4g, paired z %.2f %.2f (%.2f s)\n",
+                b.metrics.relmse, n.metrics.relmse, m.metrics.relmse, zb, zn, test::seconds_since(t0));
+    EXPECT_LT(m.metrics.relmse, b.metrics.relmse);
+    EXPECT_LT(m.metrics.relmse, n.metrics.relmse);
+    EXPECT_GT(zb, kPairedZ);
+    EXPECT_GT(zn, kPairedZ);
+}
+
+// Every preset is unbiased, so none may be flagged. The Z-test assumes a normal pixel mean;
+// uniform hemisphere sampling without NEE finds the light with probability about 1% per
+// bounce from the floor (the light's solid angle, ~0.06 sr, over 2 pi), so 4096 spp give
+// ~40 hits per pixel: enough for the CLT, where at 256 spp a pixel would often see none.
+TEST(ComparisonImage, EveryPresetIsConsistentWithTheReference) {
+    const auto t0 = std::chrono::steady_clock::now();
+    const ComparisonResult r = run_comparison(
+        course_request("hw3/cornellSimple.test", 16, "uniform,cosine,brdf,nee,mis-balance,mis", 4096, 8192));
+    for (const StrategyResult& s : r.strategies) {
+        ASSERT_TRUE(s.consistency);
+        std::printf("%-12s consistency %.4f (threshold %.4f, %zu tested, %zu untested) relMSE %.3g\n",
+                    s.strategy.name.c_str(), s.consistency->share(), s.consistency->threshold,
+                    s.consistency->tested, s.consistency->untested, s.metrics.relmse);
+        EXPECT_FALSE(s.consistency->biased()) << s.strategy.name;
+        EXPECT_GT(s.consistency->tested, size_t(0.9 * r.width * r.height)) << s.strategy.name;
+    }
+    std::printf("(%.2f s)\n", test::seconds_since(t0));
+}
+
+}  // namespace
+}  // namespace mist
