@@ -7,7 +7,7 @@ CMAKE_FLAGS ?=
 SCENE ?= scenes/cornell_box.test
 OUT ?=
 
-.PHONY: all deps configure build test test-fast serve render format clean
+.PHONY: all deps configure build mist test test-fast serve render format clean
 
 all: build
 
@@ -27,12 +27,17 @@ test: build
 test-fast: build
 	@cd $(BUILD_DIR) && ctest --output-on-failure -j $(JOBS) -L fast
 
+# Only the mist executable (not the tests): what `serve` and `render` need.
+mist: configure
+	@cmake --build $(BUILD_DIR) -j $(JOBS) --target mist
+
 # Render one scene: make render SCENE=scenes/cornell_box.test [OUT=cornell_box.exr]
-render: build
+render: mist
 	@./$(BUILD_DIR)/mist render $(SCENE) $(if $(OUT),-o $(OUT),)
 
-serve: build
-	@./$(BUILD_DIR)/mist serve --host 127.0.0.1 --port 8080 --data var
+# The render server on 127.0.0.1:8080 with the embedded job store in ./var.
+serve: mist
+	@./$(BUILD_DIR)/mist serve --host 127.0.0.1 --port 8080 --data var --scenes scenes
 
 format:
 	@clang-format -i $$(git ls-files '*.h' '*.cpp')
