@@ -6,6 +6,7 @@
 #include <cstdio>
 
 #include "api/comparison.h"
+#include "renderer/scene/scene.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/test_paths.h"
 
@@ -84,6 +85,60 @@ TEST(ComparisonImage, MisBeatsNeeAndBrdfOnVeachScene) {
     EXPECT_LT(m.metrics.relmse, n.metrics.relmse);
     EXPECT_GT(zb, kPairedZ);
     EXPECT_GT(zn, kPairedZ);
+}
+
+// "MIS is within noise of the better technique on every plate": the four Veach plates are
+// found by casting each pixel's centre ray and reading the material it hits (the plates differ
+// only in roughness). Per plate, the paired statistic of relMSE(mis) - relMSE(better of nee and
+// brdf on that plate) must not show MIS worse at the kPairedZ level. Picking the better one
+// from the same data can only make MIS look worse, so the test is conservative.
+TEST(ComparisonImage, MisIsWithinNoiseOfTheBetterTechniqueOnEveryVeachPlate) {
+    const ComparisonRequest req = course_request("hw4/mis.test", 96, "brdf,nee,mis", 64, 256);
+    const ComparisonResult r = run_comparison(req);
+    const auto scene = build_scene(req.scene);
+    const float roughness[4] = {0.0005f, 0.008f, 0.07f, 0.15f};
+    std::vector<int> plate(size_t(r.width) * r.height, -1);
+    TraceCounters counters;
+    for (int y = 0; y < r.height; ++y)
+        for (int x = 0; x < r.width; ++x) {
+            SurfaceHit hit;
+            if (!scene->intersect(scene->camera.generate_ray(float(x) + 0.5f, float(y) + 0.5f), hit, counters))
+                continue;
+            if (hit.light >= 0 || hit.material >= req.scene.materials.size()) continue;
+            const MaterialDesc& m = req.scene.materials[hit.material];
+            for (int k = 0; k < 4; ++k)
+                if (m.brdf == BrdfKind::Ggx && m.roughness == roughness[k] && m.specular.r == 0.8f)
+                    plate[size_t(y) * r.width + x] = k;
+        }
+    const StrategyResult& b = find(r, "brdf");
+    const StrategyResult& n = find(r, "nee");
+    const StrategyResult& m = find(r, "mis");
+    for (int k = 0; k < 4; ++k) {
+        // Mean relMSE per strategy on this plate, then the paired statistic against the better.
+        double sum_b = 0, sum_n = 0, count = 0;
+        for (int y = 0; y < r.height; ++y)
+            for (int x = 0; x < r.width; ++x)
+                if (plate[size_t(y) * r.width + x] == k) {
+                    sum_b += pixel_relmse(b.film, &r.reference.film, x, y);
+                    sum_n += pixel_relmse(n.film, &r.reference.film, x, y);
+                    ++count;
+                }
+        ASSERT_GT(count, 50) << "plate " << k << " not found in the image";
+        const StrategyResult& better = sum_b < sum_n ? b : n;
+        double sum = 0, sum2 = 0;
+        for (int y = 0; y < r.height; ++y)
+            for (int x = 0; x < r.width; ++x)
+                if (plate[size_t(y) * r.width + x] == k) {
+                    const double d = pixel_relmse(m.film, &r.reference.film, x, y) -
+                                     pixel_relmse(better.film, &r.reference.film, x, y);
+                    sum += d, sum2 += d * d;
+                }
+        const double mean = sum / count, var = (sum2 - sum * sum / count) / (count - 1);
+        const double z = var > 0 ? mean / std::sqrt(var / count) : 0.0;
+        std::printf("plate %d (alpha %g, %d px): relMSE brdf %.4g nee %.4g mis-vs-%s z %.2f\n", k,
+                    roughness[k], int(count), sum_b / count, sum_n / count, better.strategy.name.c_str(), z);
+        EXPECT_LT(z, kPairedZ) << "MIS is significantly worse than " << better.strategy.name << " on plate " << k;
+    }
 }
 
 // Every preset is unbiased, so none may be flagged. The Z-test assumes a normal pixel mean;
