@@ -71,8 +71,8 @@ TEST(RenderCli, DefaultOutputIsTheScenesOutputName) {
     std::filesystem::create_directories(dir);
     const auto scene = write_file("default-output/scene.test", kSmallScene);
     std::filesystem::remove(dir / "small.png");
-    const RunResult r = run_mist("render " + q(scene) + " --spp 1 > /dev/null; cd " + q(dir) + " && " +
-                                 MIST_BINARY + " render scene.test --spp 1");
+    // Run from inside the scene's folder: the output lands in the working directory.
+    const RunResult r = run_command("cd " + q(dir) + " && " + MIST_BINARY + " render scene.test --spp 1");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const ImageData img = read_image(dir / "small.png");
     EXPECT_EQ(img.width, 32);
