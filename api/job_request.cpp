@@ -29,8 +29,10 @@ void cse168_diagnostics(const InputError& e, std::vector<Diagnostic>& out) {
     }
 }
 
-void check_limits(const SceneDesc& scene, const RenderSettings& s, const JobLimits& limits,
-                  std::vector<Diagnostic>& errors) {
+}  // namespace
+
+void check_job_limits(const SceneDesc& scene, const RenderSettings& s, const JobLimits& limits,
+                      std::vector<Diagnostic>& errors) {
     const CameraDesc& c = scene.camera;
     if (c.width > limits.max_dimension || c.height > limits.max_dimension ||
         (long long)c.width * c.height > limits.max_pixels) {
@@ -49,24 +51,10 @@ void check_limits(const SceneDesc& scene, const RenderSettings& s, const JobLimi
                                         std::to_string(limits.max_triangles)});
 }
 
-}  // namespace
-
-json JobRequest::to_spec() const {
-    json outputs = json::array();
-    if (write_exr) outputs.push_back("exr");
-    if (write_png) outputs.push_back("png");
-    return {{"scene", scene}, {"settings", settings_to_json(settings)}, {"priority", priority},
-            {"name", name}, {"outputs", outputs}};
-}
-
-JobRequest parse_job_request(const json& body, const SceneJsonOptions& options, const JobLimits& limits) {
-    std::vector<Diagnostic> errors;
+RequestScene parse_request_scene(const json& body, const SceneJsonOptions& options,
+                                 std::vector<Diagnostic>& errors) {
     JsonReader r(errors);
-    JobRequest req;
-    if (!r.check_object(body, "", {"scene", "scene_text", "scene_format", "settings", "priority", "name", "outputs"}))
-        throw InputError(std::move(errors));
-
-    std::vector<SettingAssignment> scene_settings;
+    RequestScene out;
     const bool has_scene = body.contains("scene"), has_text = body.contains("scene_text");
     if (has_scene == has_text) {
         r.error("/scene", "give exactly one of scene (a mist JSON scene) or scene_text (with scene_format)");
@@ -74,10 +62,10 @@ JobRequest parse_job_request(const json& body, const SceneJsonOptions& options, 
         if (body.contains("scene_format")) r.error("/scene_format", "only applies to scene_text");
         try {
             JsonScene s = parse_scene_json(body["scene"], options);
-            req.desc = std::move(s.scene);
-            scene_settings = std::move(s.settings);
-            req.scene = body["scene"];
-            req.scene.erase("settings");  // folded into req.settings
+            out.desc = std::move(s.scene);
+            out.settings = std::move(s.settings);
+            out.scene = body["scene"];
+            out.scene.erase("settings");  // folded into the request's settings
         } catch (const InputError& e) {
             prefix_diagnostics(e, "/scene", errors);
         }
@@ -88,14 +76,42 @@ JobRequest parse_job_request(const json& body, const SceneJsonOptions& options, 
         if (format && text && *format == "cse168") {
             try {
                 Cse168Scene s = parse_cse168(*text, "scene_text");
-                req.desc = std::move(s.scene);
-                scene_settings = std::move(s.settings);
-                req.scene = scene_to_json(req.desc);
+                out.desc = std::move(s.scene);
+                out.settings = std::move(s.settings);
+                out.scene = scene_to_json(out.desc);
             } catch (const InputError& e) {
                 cse168_diagnostics(e, errors);
             }
         }
     }
+    return out;
+}
+
+json JobRequest::to_spec() const {
+    json outputs = json::array();
+    if (write_exr) outputs.push_back("exr");
+    if (write_png) outputs.push_back("png");
+    return {{"scene", scene},
+            {"settings", settings_to_json(settings)},
+            {"priority", priority},
+            {"name", name},
+            {"outputs", outputs}};
+}
+
+JobRequest parse_job_request(const json& body, const SceneJsonOptions& options,
+                             const JobLimits& limits) {
+    std::vector<Diagnostic> errors;
+    JsonReader r(errors);
+    JobRequest req;
+    if (!r.check_object(
+            body, "",
+            {"scene", "scene_text", "scene_format", "settings", "priority", "name", "outputs"}))
+        throw InputError(std::move(errors));
+
+    RequestScene scene = parse_request_scene(body, options, errors);
+    req.desc = std::move(scene.desc);
+    req.scene = std::move(scene.scene);
+    std::vector<SettingAssignment> scene_settings = std::move(scene.settings);
 
     std::vector<SettingAssignment> overrides;
     if (body.contains("settings")) overrides = settings_from_json(body["settings"], "/settings", errors);
@@ -124,7 +140,7 @@ JobRequest parse_job_request(const json& body, const SceneJsonOptions& options, 
         } catch (const InputError& e) {
             prefix_diagnostics(e, "/scene", errors);
         }
-        check_limits(req.desc, req.settings, limits, errors);
+        check_job_limits(req.desc, req.settings, limits, errors);
     }
     if (!errors.empty()) throw InputError(std::move(errors));
     return req;

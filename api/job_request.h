@@ -9,6 +9,7 @@
 
 #include "api/diagnostics.h"
 #include "api/scene_json.h"
+#include "api/settings.h"
 #include "renderer/render_settings.h"
 #include "renderer/scene/scene_desc.h"
 
@@ -35,6 +36,20 @@ struct JobRequest {
     /// What a job record stores: everything needed to run it again after a restart.
     nlohmann::json to_spec() const;
 };
+
+/// The scene of a request body: "scene" (mist JSON) or "scene_text" + "scene_format". Shared by
+/// jobs and comparisons; errors (located by body pointer) are appended to `errors`.
+struct RequestScene {
+    nlohmann::json scene;  ///< normalised mist JSON, its "settings" removed
+    SceneDesc desc;
+    std::vector<SettingAssignment> settings;  ///< the scene's own settings
+};
+RequestScene parse_request_scene(const nlohmann::json& body, const SceneJsonOptions& options,
+                                 std::vector<Diagnostic>& errors);
+
+/// Appends an error for each of `limits` that the scene or settings exceed.
+void check_job_limits(const SceneDesc& scene, const RenderSettings& settings,
+                      const JobLimits& limits, std::vector<Diagnostic>& errors);
 
 /// Parses and validates a request body. Errors are located by JSON pointer into the body
 /// ("/scene/materials/glass/roughness", "/settings/spp", "/scene_text" with the line number in

@@ -70,10 +70,11 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
         // since httplib would otherwise wait for a body until the read timeout.
         const bool may_have_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
         if (may_have_body && !req.has_header("Content-Length")) {
-            static const std::regex cancel_path(R"(/v1/jobs/(\d{1,18}):cancel)");
+            static const std::regex cancel_path(R"(/v1/(jobs|comparisons)/(\d{1,18}):cancel)");
             std::smatch m;
             if (!req.has_header("Transfer-Encoding") && std::regex_match(req.path, m, cancel_path)) {
-                cancel_job(*this, std::stoll(m[1].str()), res);
+                cancel_job(*this, std::stoll(m[2].str()), res,
+                           m[1] == "jobs" ? kKindRender : kKindComparison);
                 return httplib::Server::HandlerResponse::Handled;
             }
             res.set_header("Connection", "close");
@@ -106,6 +107,7 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
         spdlog::info("{} {} {} {}", req.remote_addr, req.method, req.path, res.status);
     });
     register_job_routes(*this);
+    register_comparison_routes(*this);
     register_health_routes(*this);
 }
 

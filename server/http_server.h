@@ -41,8 +41,10 @@ private:
 };
 
 void register_job_routes(HttpServer& server);
-/// POST /v1/jobs/{id}:cancel (also reached from the pre-routing handler, see http_server.cpp).
-void cancel_job(HttpServer& server, int64_t id, httplib::Response& res);
+void register_comparison_routes(HttpServer& server);
+/// POST /v1/{jobs,comparisons}/{id}:cancel (also reached from the pre-routing handler, see
+/// http_server.cpp); `kind` is kKindRender or kKindComparison.
+void cancel_job(HttpServer& server, int64_t id, httplib::Response& res, const char* kind);
 void register_health_routes(HttpServer& server);
 
 /// The JSON Schemas of api/schema/, compiled in (generated at build time).

@@ -1,6 +1,7 @@
 #pragma once
-// A render job as the server records it. States: queued -> running -> succeeded | failed |
-// canceled; a job that was running when the server stopped goes back to queued on restart.
+// A job as the server records it: a render, or a comparison (api/comparison_request.h); both
+// share one id sequence, one queue and the workers. States: queued -> running -> succeeded | failed
+// | canceled; a job that was running when the server stopped goes back to queued on restart.
 #include <cstdint>
 #include <nlohmann/json.hpp>
 #include <optional>
@@ -16,19 +17,23 @@ inline bool is_finished(JobStatus s) {
     return s == JobStatus::Succeeded || s == JobStatus::Failed || s == JobStatus::Canceled;
 }
 
+inline constexpr const char* kKindRender = "render";
+inline constexpr const char* kKindComparison = "comparison";
+
 struct JobRecord {
     int64_t id = 0;
+    std::string kind = kKindRender;  ///< kKindRender | kKindComparison
     std::string name;
     JobStatus status = JobStatus::Queued;
     int priority = 0;
-    nlohmann::json spec;         ///< JobRequest::to_spec(): scene, settings, outputs
+    nlohmann::json spec;  ///< JobRequest / ComparisonJobRequest ::to_spec()
     std::string idempotency_key;
     std::string body_hash;       ///< of the request body, for Idempotency-Key replays
     double created_at = 0;       ///< Unix seconds
     double started_at = 0;
     double finished_at = 0;
     int attempts = 0;            ///< times a worker started it
-    int64_t spp_done = 0;
+    int64_t spp_done = 0;        ///< comparisons: progress units (see comparison_progress_total)
     int64_t spp_total = 0;
     nlohmann::json stats;        ///< null until finished
     std::string error_code;

@@ -46,6 +46,9 @@ public:
     };
     /// Validates and stores a job. Throws InputError (422), QueueFull, IdempotencyConflict.
     Submitted submit(const nlohmann::json& body, const std::string& body_text, const std::string& idempotency_key);
+    /// The same for a comparison (api/comparison_request.h); it runs on the same queue.
+    Submitted submit_comparison(const nlohmann::json& body, const std::string& body_text,
+                                const std::string& idempotency_key);
 
     /// Current record with live progress merged in.
     std::optional<JobRecord> get(int64_t id);
@@ -72,7 +75,10 @@ private:
     };
 
     void worker_loop();
+    /// Stores a validated job and queues it (durable before it returns).
+    Submitted enqueue(JobRecord job);
     void run_job(JobRecord job, const std::shared_ptr<LiveJob>& live);
+    void run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob>& live);
     /// Records the final status. Takes no lock of its own (callers may hold m_state_mutex).
     void finish(JobRecord& job, JobStatus status, const std::string& code, const std::string& message);
 

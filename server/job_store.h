@@ -14,6 +14,7 @@ struct JobListQuery {
     std::optional<JobStatus> status;
     int64_t before_id = 0;  ///< 0 = from the newest
     int limit = 50;
+    std::string kind = kKindRender;
 };
 
 class JobStore {

@@ -13,6 +13,7 @@ int main(int argc, char** argv) {
     mist::cli::add_validate_command(app, exit_code);
     mist::cli::add_serve_command(app, exit_code);
     mist::cli::add_compare_command(app, exit_code);
+    mist::cli::add_bench_command(app, exit_code);
     try {
         app.parse(argc, argv);
     } catch (const CLI::ParseError& e) {

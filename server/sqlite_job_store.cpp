@@ -11,7 +11,7 @@ namespace {
 
 constexpr const char* kColumns =
     "id, name, status, priority, spec, idempotency_key, body_hash, created_at, started_at, "
-    "finished_at, attempts, spp_done, spp_total, stats, error_code, error_message";
+    "finished_at, attempts, spp_done, spp_total, stats, error_code, error_message, kind";
 
 JobRecord read_row(SqliteStatement& st) {
     JobRecord j;
@@ -32,6 +32,7 @@ JobRecord read_row(SqliteStatement& st) {
     j.stats = stats.empty() ? nlohmann::json() : nlohmann::json::parse(stats, nullptr, false);
     j.error_code = st.column_text(14);
     j.error_message = st.column_text(15);
+    j.kind = st.column_text(16);
     return j;
 }
 
@@ -65,6 +66,7 @@ public:
                     " WHERE idempotency_key IS NOT NULL;"
                     "CREATE INDEX IF NOT EXISTS jobs_status ON jobs(status);"
                     "CREATE TABLE IF NOT EXISTS probe (x INTEGER)");
+        migrate();
     }
     ~SqliteJobStore() override { sqlite3_close(m_db); }
 
@@ -80,10 +82,12 @@ public:
             }
         }
         SqliteStatement st(m_db,
-                           "INSERT INTO jobs (name, status, priority, spec, idempotency_key, body_hash, created_at,"
-                           " spp_total) VALUES (?, ?, ?, ?, ?, ?, ?, ?)");
+                           "INSERT INTO jobs (name, status, priority, spec, idempotency_key, "
+                           "body_hash, created_at,"
+                           " spp_total, kind) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
         st.bind(1, job.name).bind(2, std::string(to_string(job.status))).bind(3, int64_t(job.priority));
         st.bind(4, job.spec.dump()).bind(6, job.body_hash).bind(7, job.created_at).bind(8, job.spp_total);
+        st.bind(9, job.kind);
         if (job.idempotency_key.empty()) st.bind_null(5);
         else st.bind(5, job.idempotency_key);
         st.step();
@@ -109,12 +113,14 @@ public:
 
     std::vector<JobRecord> list(const JobListQuery& query) override {
         std::lock_guard lock(m_mutex);
-        std::string sql = std::string("SELECT ") + kColumns + " FROM jobs WHERE id < ?";
+        std::string sql =
+            std::string("SELECT ") + kColumns + " FROM jobs WHERE id < ? AND kind = ?";
         if (query.status) sql += " AND status = ?";
         sql += " ORDER BY id DESC LIMIT ?";
         SqliteStatement q(m_db, sql.c_str());
         int i = 1;
         q.bind(i++, query.before_id > 0 ? query.before_id : INT64_MAX);
+        q.bind(i++, query.kind);
         if (query.status) q.bind(i++, std::string(to_string(*query.status)));
         q.bind(i++, int64_t(query.limit));
         std::vector<JobRecord> out;
@@ -163,6 +169,18 @@ public:
     }
 
 private:
+  /// The kind column came with comparisons; it is added to new and older databases alike
+  /// (the jobs of an older one are all renders).
+  void migrate() {
+      bool has_kind = false;
+      {
+          SqliteStatement q(m_db, "PRAGMA table_info(jobs)");
+          while (q.step()) has_kind = has_kind || q.column_text(1) == "kind";
+      }
+      if (!has_kind)
+          sqlite_exec(m_db, "ALTER TABLE jobs ADD COLUMN kind TEXT NOT NULL DEFAULT 'render'");
+  }
+
     std::mutex m_mutex;
     sqlite3* m_db = nullptr;
 };

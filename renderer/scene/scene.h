@@ -83,6 +83,7 @@ public:
     std::vector<SphereData> spheres;
     std::vector<GeometryRecord> geometries;  ///< by geomID
     uint32_t light_surface_material = 0;
+    RTCScene rtc_scene() const { return m_rtc; }  ///< for tracing without shading (mist bench)
 
 private:
     friend std::unique_ptr<Scene> build_scene(const SceneDesc& desc);

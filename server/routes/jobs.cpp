@@ -1,8 +1,6 @@
 // /v1/jobs: submit, validate, list, get, cancel, delete, images, and Server-Sent Events.
 #include <spdlog/spdlog.h>
 
-#include <fstream>
-#include <sstream>
 #include <thread>
 
 #include "api/job_request.h"
@@ -10,6 +8,7 @@
 #include "server/error_response.h"
 #include "server/http_server.h"
 #include "server/routes/job_resource.h"
+#include "server/routes/route_helpers.h"
 
 namespace mist::server {
 namespace {
@@ -17,30 +16,11 @@ namespace {
 using nlohmann::json;
 
 std::optional<int64_t> job_id(const httplib::Request& req) {
-    try {
-        const long long id = std::stoll(req.matches[1].str());
-        return id > 0 ? std::optional<int64_t>(id) : std::nullopt;
-    } catch (const std::exception&) {
-        return std::nullopt;  // more digits than fit: no such job
-    }
+    return route_job_id(req);
 }
 
-void not_found(httplib::Response& res, const std::string& what) { send_error(res, 404, "not_found", what + " not found"); }
-
-/// The request body as JSON; answers 415 / 400 itself and returns nullopt when it is not.
-std::optional<json> json_body(const httplib::Request& req, httplib::Response& res) {
-    const std::string type = req.get_header_value("Content-Type");
-    if (type.rfind("application/json", 0) != 0) {
-        send_error(res, 415, "unsupported_media_type",
-                   "send the request body as application/json" + (type.empty() ? std::string() : ", not " + type));
-        return std::nullopt;
-    }
-    try {
-        return parse_json_text(req.body, "body");
-    } catch (const InputError& e) {
-        send_input_error(res, e, 400, "malformed_json");
-        return std::nullopt;
-    }
+void not_found(httplib::Response& res, const std::string& what) {
+    send_not_found(res, what);
 }
 
 json validation_summary(const JobRequest& r) {
@@ -78,18 +58,9 @@ void submit(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
     }
 }
 
-void serve_file(const std::filesystem::path& path, const std::string& type, httplib::Response& res) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f) return send_error(res, 404, "not_found", path.filename().string() + " is not available");
-    std::ostringstream ss;
-    ss << f.rdbuf();
-    res.status = 200;
-    res.set_content(ss.str(), type);
-}
-
 void image(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
     const auto id = job_id(req);
-    const std::optional<JobRecord> job = id ? s.jobs().get(*id) : std::nullopt;
+    const std::optional<JobRecord> job = find_job(s, id, kKindRender);
     if (!job) return not_found(res, "job");
     const std::string file = req.matches[2].str();
     const std::string type = file.ends_with(".exr") ? "image/x-exr" : "image/png";
@@ -109,7 +80,7 @@ void image(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
 /// slow client never holds a worker up.
 void events(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
     const auto id = job_id(req);
-    if (!id || !s.jobs().get(*id)) return not_found(res, "job");
+    if (!find_job(s, id, kKindRender)) return not_found(res, "job");
     if (++s.event_streams() > s.config().max_event_streams) {
         --s.event_streams();
         res.set_header("Retry-After", "5");
@@ -161,13 +132,20 @@ void events(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
 
 }  // namespace
 
-void cancel_job(HttpServer& s, int64_t id, httplib::Response& res) {
+void cancel_job(HttpServer& s, int64_t id, httplib::Response& res, const char* kind) {
+    const bool comparison = std::string(kind) == kKindComparison;
+    const char* what = comparison ? "comparison" : "job";
+    if (!find_job(s, id, kind)) return not_found(res, what);
     JobRecord after;
     switch (s.jobs().cancel(id, after)) {
-        case JobService::Outcome::NotFound: return not_found(res, "job");
+        case JobService::Outcome::NotFound:
+            return not_found(res, what);
         case JobService::Outcome::Conflict:
-            return send_error(res, 409, "conflict", "the job already " + std::string(to_string(after.status)));
-        case JobService::Outcome::Ok: return send_json(res, 200, job_json(after));
+            return send_error(
+                res, 409, "conflict",
+                "the " + std::string(what) + " already " + std::string(to_string(after.status)));
+        case JobService::Outcome::Ok:
+            return send_json(res, 200, comparison ? comparison_json(after) : job_json(after));
     }
 }
 
@@ -212,8 +190,7 @@ void register_job_routes(HttpServer& s) {
         send_json(res, 200, body);
     });
     http.Get(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
-        const auto id = job_id(req);
-        const std::optional<JobRecord> job = id ? s.jobs().get(*id) : std::nullopt;
+        const std::optional<JobRecord> job = find_job(s, job_id(req), kKindRender);
         if (!job) return not_found(res, "job");
         send_json(res, 200, job_json(*job));
     });
@@ -223,11 +200,11 @@ void register_job_routes(HttpServer& s) {
     http.Post(R"(/v1/jobs/(\d+):cancel)", [&s](const httplib::Request& req, httplib::Response& res) {
         const auto id = job_id(req);
         if (!id) return not_found(res, "job");
-        cancel_job(s, *id, res);
+        cancel_job(s, *id, res, kKindRender);
     });
     http.Delete(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
         const auto id = job_id(req);
-        if (!id) return not_found(res, "job");
+        if (!find_job(s, id, kKindRender)) return not_found(res, "job");
         switch (s.jobs().remove(*id)) {
             case JobService::Outcome::NotFound: return not_found(res, "job");
             case JobService::Outcome::Conflict:

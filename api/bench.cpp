@@ -1,0 +1,235 @@
+#include "api/bench.h"
+
+#include <embree3/rtcore_config.h>
+#include <sys/resource.h>
+#include <tbb/task_arena.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <ctime>
+#include <fstream>
+#include <thread>
+
+#include "api/diagnostics.h"
+#include "api/scene_loader.h"
+#include "renderer/scene/raw_throughput.h"
+#include "renderer/scene/scene.h"
+
+namespace mist {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+
+std::string cpu_model() {
+    std::ifstream f("/proc/cpuinfo");
+    std::string line;
+    while (std::getline(f, line)) {
+        if (line.rfind("model name", 0) != 0) continue;
+        const size_t colon = line.find(':');
+        if (colon == std::string::npos) continue;
+        std::string v = line.substr(colon + 1);
+        v.erase(0, v.find_first_not_of(' '));
+        return v;
+    }
+    return "unknown";
+}
+
+nlohmann::json load_average() {
+    double l[3] = {0, 0, 0};
+    if (getloadavg(l, 3) != 3) return nullptr;
+    return nlohmann::json::array({l[0], l[1], l[2]});
+}
+
+std::string utc_now() {
+    const std::time_t t = std::time(nullptr);
+    std::tm tm{};
+    gmtime_r(&t, &tm);
+    char buf[32];
+    std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
+    return buf;
+}
+
+BenchScene bench_scene(const BenchRequest& req, const std::filesystem::path& file) {
+    BenchScene out;
+    out.name = file.stem().string();
+    out.file = file.filename().string();
+
+    auto t0 = Clock::now();
+    LoadedScene loaded = load_scene_file(file);
+    out.load_seconds = since(t0);
+
+    ComparisonRequest creq;
+    apply_settings(creq.base, loaded.settings);
+    creq.base.seed = req.seed;
+    creq.strategies = req.strategies;
+    creq.budget = req.budget;
+    creq.reference.kind = ReferenceSpec::Kind::Render;
+    creq.reference.spp = req.reference_spp;
+    creq.threads = 0;  // the caller's arena
+
+    // The raw measurement builds the scene itself, which also times the build.
+    {
+        t0 = Clock::now();
+        std::unique_ptr<Scene> scene;
+        try {
+            scene = build_scene(loaded.scene);
+        } catch (const std::invalid_argument& e) {
+            throw InputError(file.string(), e.what());
+        }
+        out.build_seconds = since(t0);
+        out.width = scene->camera.width;
+        out.height = scene->camera.height;
+        out.triangles = scene->features.triangle_count;
+        RawThroughputSettings rs;
+        rs.min_seconds = req.raw_seconds;
+        rs.seed = req.seed;
+        const RawThroughputResult raw = measure_raw_throughput(*scene, rs);
+        out.raw_embree_mrays_per_second = raw.mrays_per_second();
+        out.raw_embree_camera_mrays_per_second = raw.camera_mrays_per_second();
+        out.raw_embree_bounce_mrays_per_second = raw.bounce_mrays_per_second();
+        out.raw_embree_rays = raw.camera_rays + raw.bounce_rays;
+    }
+
+    creq.scene = std::move(loaded.scene);
+    const ComparisonResult r = run_comparison(creq);
+    out.reference_spp = r.reference.spp;
+    out.reference_seconds = r.reference.seconds;
+    for (const StrategyResult& s : r.strategies) {
+        BenchStrategy b;
+        b.name = s.strategy.name;
+        b.spp = s.render.spp_done;
+        b.seconds = s.render.seconds;
+        b.samples = s.render.stats.samples;
+        b.rays = s.render.stats.rays;
+        const double secs = std::max(b.seconds, 1e-9);
+        b.msamples_per_second = 1e-6 * double(b.samples) / secs;
+        b.mrays_per_second = 1e-6 * double(b.rays) / secs;
+        b.relmse = s.metrics.relmse;
+        b.efficiency = s.efficiency;
+        b.efficiency_ratio = s.efficiency_ratio;
+        b.raw_ratio = out.raw_embree_mrays_per_second > 0 ? b.mrays_per_second / out.raw_embree_mrays_per_second : 0;
+        if (s.consistency) b.consistency_share = s.consistency->share();
+        b.biased = s.consistency && s.consistency->biased();
+        out.strategies.push_back(std::move(b));
+    }
+    out.peak_rss_mb = peak_rss_mb();
+    return out;
+}
+
+}  // namespace
+
+double peak_rss_mb() {
+    rusage u{};
+    getrusage(RUSAGE_SELF, &u);
+    return double(u.ru_maxrss) / 1024.0;  // kilobytes on Linux
+}
+
+std::vector<std::filesystem::path> bench_suite_files(const std::filesystem::path& suite) {
+    std::error_code ec;
+    if (!std::filesystem::is_directory(suite, ec))
+        throw InputError("--suite", "'" + suite.string() + "' is not a folder");
+    std::vector<std::filesystem::path> files;
+    for (const auto& e : std::filesystem::directory_iterator(suite, ec)) {
+        const std::string ext = e.path().extension().string();
+        if (e.is_regular_file() && (ext == ".test" || ext == ".json")) files.push_back(e.path());
+    }
+    if (ec) throw InputError("--suite", "cannot read '" + suite.string() + "': " + ec.message());
+    if (files.empty()) throw InputError("--suite", "no .test or .json scenes in '" + suite.string() + "'");
+    std::sort(files.begin(), files.end());
+    return files;
+}
+
+BenchResult run_bench(const BenchRequest& req, const std::function<void(size_t, size_t, const std::string&)>& on_scene) {
+    if ((req.budget.spp > 0) == (req.budget.seconds > 0))
+        throw InputError("budget", "give exactly one of spp and seconds");
+    if (req.strategies.empty()) throw InputError("--strategies", "no strategies given");
+    if (req.reference_spp == 0) throw InputError("--reference-spp", "must be >= 1");
+    const std::vector<std::filesystem::path> files = bench_suite_files(req.suite);
+
+    BenchResult result;
+    const int threads = req.threads > 0 ? req.threads : tbb::this_task_arena::max_concurrency();
+    result.machine = {{"nproc", std::thread::hardware_concurrency()},
+                      {"cpu_model", cpu_model()},
+                      {"date", utc_now()},
+                      {"load_average_start", load_average()},
+                      {"embree", RTC_VERSION_STRING}};
+    if (!req.note.empty()) result.machine["note"] = req.note;
+    std::vector<std::string> names;
+    for (const Strategy& s : req.strategies) names.push_back(s.name);
+    result.settings = {{"suite", req.suite.string()}, {"strategies", names}, {"threads", threads},
+                       {"reference_spp", req.reference_spp}, {"reference_strategy", "mis"},
+                       {"seed", req.seed}, {"raw_seconds", req.raw_seconds}};
+    if (req.budget.spp > 0) result.settings["spp"] = req.budget.spp;
+    else result.settings["seconds"] = req.budget.seconds;
+
+    const auto t0 = Clock::now();
+    tbb::task_arena arena(threads);
+    arena.execute([&] {
+        for (size_t i = 0; i < files.size(); ++i) {
+            if (on_scene) on_scene(i, files.size(), files[i].stem().string());
+            result.scenes.push_back(bench_scene(req, files[i]));
+        }
+    });
+    result.seconds = since(t0);
+    result.machine["load_average_end"] = load_average();
+    result.peak_rss_mb = peak_rss_mb();
+    return result;
+}
+
+nlohmann::json bench_results_json(const BenchResult& r) {
+    nlohmann::json scenes = nlohmann::json::array();
+    for (const BenchScene& s : r.scenes) {
+        nlohmann::json strategies = nlohmann::json::array();
+        for (const BenchStrategy& b : s.strategies)
+            strategies.push_back({{"name", b.name}, {"spp", b.spp}, {"seconds", b.seconds},
+                                  {"samples", b.samples}, {"rays", b.rays},
+                                  {"msamples_per_second", b.msamples_per_second},
+                                  {"mrays_per_second", b.mrays_per_second}, {"relmse", b.relmse},
+                                  {"efficiency", b.efficiency}, {"efficiency_ratio", b.efficiency_ratio},
+                                  {"raw_ratio", b.raw_ratio}, {"consistency_share", b.consistency_share},
+                                  {"biased", b.biased}});
+        scenes.push_back({{"name", s.name}, {"file", s.file}, {"width", s.width}, {"height", s.height},
+                          {"triangles", s.triangles}, {"load_seconds", s.load_seconds},
+                          {"build_seconds", s.build_seconds}, {"reference_spp", s.reference_spp},
+                          {"reference_seconds", s.reference_seconds},
+                          {"raw_embree_mrays_per_second", s.raw_embree_mrays_per_second},
+                          {"raw_embree_camera_mrays_per_second", s.raw_embree_camera_mrays_per_second},
+                          {"raw_embree_bounce_mrays_per_second", s.raw_embree_bounce_mrays_per_second},
+                          {"raw_embree_rays_per_pass", s.raw_embree_rays},
+                          {"peak_rss_mb", s.peak_rss_mb}, {"strategies", strategies}});
+    }
+    return {{"machine", r.machine}, {"settings", r.settings}, {"scenes", scenes}, {"seconds", r.seconds},
+            {"peak_rss_mb", r.peak_rss_mb}};
+}
+
+std::string bench_table(const BenchResult& r) {
+    std::string out;
+    char line[256];
+    std::snprintf(line, sizeof line, "%-16s %-12s %6s %8s %11s %8s %10s %11s %11s %6s\n", "scene", "strategy", "spp",
+                  "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency", "raw Mrays/s", "/raw");
+    out += line;
+    size_t runs = 0, biased = 0;
+    for (const BenchScene& s : r.scenes)
+        for (const BenchStrategy& b : s.strategies) {
+            std::snprintf(line, sizeof line, "%-16s %-12s %6u %8.3f %11.3f %8.3f %10.4g %11.4g %11.2f %6.2f\n",
+                          s.name.c_str(), b.name.c_str(), b.spp, b.seconds, b.msamples_per_second,
+                          b.mrays_per_second, b.relmse, b.efficiency, s.raw_embree_mrays_per_second, b.raw_ratio);
+            out += line;
+            ++runs;
+            biased += b.biased;
+        }
+    if (biased > 0) {
+        std::snprintf(line, sizeof line,
+                      "note: the consistency check flags %zu of %zu runs as biased (consistency_share and biased in "
+                      "the results file)\n",
+                      biased, runs);
+        out += line;
+    }
+    return out;
+}
+
+}  // namespace mist

@@ -1,0 +1,92 @@
+#pragma once
+// The benchmark of run time against error (issue 5, `mist bench`): every scene of a suite
+// folder rendered under each strategy by run_comparison (api/comparison.h) at one budget and
+// measured against a rendered reference, plus raw Embree throughput on each scene
+// (renderer/scene/raw_throughput.h), so that the renderer's rays/s is a visible share of it.
+//
+// What the numbers are:
+//   msamples_per_second = camera samples taken / seconds / 1e6 (seconds = the strategy's render)
+//   mrays_per_second    = every ray the renderer traced (camera, bounce and shadow rays; shadow
+//                         rays use rtcOccluded1) / seconds / 1e6
+//   raw_embree_mrays_per_second = camera + cosine bounce rays through rtcIntersect1 alone
+//   raw_ratio           = mrays_per_second / raw_embree_mrays_per_second
+//   relmse, efficiency, efficiency_ratio: as in api/comparison.h (efficiency_ratio is to the
+//                         best strategy on the same scene; efficiency is not comparable across scenes)
+//   peak_rss_mb         = getrusage ru_maxrss, the process's peak so far (so per scene it is the
+//                         running maximum, not that scene's own peak)
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <string>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "api/comparison.h"
+
+namespace mist {
+
+struct BenchRequest {
+    std::filesystem::path suite;
+    std::vector<Strategy> strategies;
+    ComparisonBudget budget;
+    uint32_t reference_spp = 1024;
+    int threads = 0;  ///< > 0: arena of this many threads; 0: all cores
+    uint64_t seed = 0;
+    double raw_seconds = 2.0;  ///< minimum tracing time of the raw Embree measurement per scene
+    std::string note;          ///< free text stored as machine.note (e.g. "measured under load")
+};
+
+struct BenchStrategy {
+    std::string name;
+    uint32_t spp = 0;
+    double seconds = 0;
+    uint64_t samples = 0, rays = 0;
+    double msamples_per_second = 0, mrays_per_second = 0;
+    double relmse = 0, efficiency = 0, efficiency_ratio = 0, raw_ratio = 0;
+    double consistency_share = 1;  ///< share of pixels passing the Z-test against the reference
+    bool biased = false;  ///< failed the consistency check against the reference
+};
+
+struct BenchScene {
+    std::string name;  ///< the file's stem
+    std::string file;
+    int width = 0, height = 0;
+    size_t triangles = 0;  ///< mesh triangles (spheres and quad lights are not counted)
+    double load_seconds = 0, build_seconds = 0;
+    uint32_t reference_spp = 0;
+    double reference_seconds = 0;
+    double raw_embree_mrays_per_second = 0;
+    double raw_embree_camera_mrays_per_second = 0, raw_embree_bounce_mrays_per_second = 0;
+    uint64_t raw_embree_rays = 0;  ///< rays per pass
+    std::vector<BenchStrategy> strategies;
+    double peak_rss_mb = 0;  ///< process peak after this scene
+};
+
+struct BenchResult {
+    nlohmann::json machine;
+    nlohmann::json settings;
+    std::vector<BenchScene> scenes;
+    double seconds = 0;  ///< the whole run
+    double peak_rss_mb = 0;
+};
+
+/// The scene files (.test, .json) directly in `suite`, sorted by name. Throws InputError
+/// located "--suite" if it is not a folder or holds no scene.
+std::vector<std::filesystem::path> bench_suite_files(const std::filesystem::path& suite);
+
+/// `on_scene(index, count, name)` is called before each scene starts.
+BenchResult run_bench(const BenchRequest& request,
+                      const std::function<void(size_t, size_t, const std::string&)>& on_scene = {});
+
+/// results.json: {"machine", "settings", "scenes": [...], "seconds", "peak_rss_mb"}.
+nlohmann::json bench_results_json(const BenchResult& result);
+
+/// The one table: scene, strategy, spp, seconds, Msamples/s, Mrays/s, relMSE, efficiency, and
+/// the raw Embree Mrays/s and ratio.
+std::string bench_table(const BenchResult& result);
+
+/// The process's peak resident set size in MB (getrusage).
+double peak_rss_mb();
+
+}  // namespace mist

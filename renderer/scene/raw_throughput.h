@@ -1,0 +1,39 @@
+#pragma once
+// Raw Embree throughput on a scene (mist bench, issue 5): the rays a path tracer traces, traced
+// with rtcIntersect1 in a tight loop and nothing else (no hit rebuild, no shading, no sampling),
+// so the renderer's rays/s can be read as a share of what Embree alone gives on that scene.
+//
+// The rays: one camera ray per sample through a jittered position in each pixel, and, for each
+// camera ray that hits, one cosine-distributed bounce ray from the hit point (the distribution
+// of a diffuse path's first bounce). They are generated once, untimed, then traced in passes
+// over TBB threads of the calling arena until `min_seconds` of tracing are spent.
+#include <cstdint>
+
+#include "renderer/scene/scene.h"
+
+namespace mist {
+
+struct RawThroughputSettings {
+    uint64_t target_camera_rays = 1u << 18;  ///< samples per pixel = ceil(this / pixels), at most 64
+    double min_seconds = 0.5;                ///< tracing passes repeat until this much time is spent
+    uint64_t seed = 0;
+};
+
+struct RawThroughputResult {
+    uint64_t camera_rays = 0;   ///< rays in one pass
+    uint64_t bounce_rays = 0;
+    uint32_t passes = 0;
+    double camera_seconds = 0;  ///< over all passes
+    double bounce_seconds = 0;
+    double camera_mrays_per_second() const { return camera_seconds > 0 ? 1e-6 * double(camera_rays) * passes / camera_seconds : 0; }
+    double bounce_mrays_per_second() const { return bounce_seconds > 0 ? 1e-6 * double(bounce_rays) * passes / bounce_seconds : 0; }
+    /// Camera and bounce rays together (the mix a path tracer's first two segments trace).
+    double mrays_per_second() const {
+        const double s = camera_seconds + bounce_seconds;
+        return s > 0 ? 1e-6 * double(camera_rays + bounce_rays) * passes / s : 0;
+    }
+};
+
+RawThroughputResult measure_raw_throughput(const Scene& scene, const RawThroughputSettings& settings);
+
+}  // namespace mist

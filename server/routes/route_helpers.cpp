@@ -1,0 +1,58 @@
+#include "server/routes/route_helpers.h"
+
+#include <fstream>
+#include <sstream>
+
+#include "api/scene_json.h"
+#include "server/error_response.h"
+#include "server/http_server.h"
+
+namespace mist::server {
+
+std::optional<int64_t> route_job_id(const httplib::Request& req) {
+    try {
+        const long long id = std::stoll(req.matches[1].str());
+        return id > 0 ? std::optional<int64_t>(id) : std::nullopt;
+    } catch (const std::exception&) {
+        return std::nullopt;  // more digits than fit: no such job
+    }
+}
+
+void send_not_found(httplib::Response& res, const std::string& what) {
+    send_error(res, 404, "not_found", what + " not found");
+}
+
+std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Response& res) {
+    const std::string type = req.get_header_value("Content-Type");
+    if (type.rfind("application/json", 0) != 0) {
+        send_error(res, 415, "unsupported_media_type",
+                   "send the request body as application/json" +
+                       (type.empty() ? std::string() : ", not " + type));
+        return std::nullopt;
+    }
+    try {
+        return parse_json_text(req.body, "body");
+    } catch (const InputError& e) {
+        send_input_error(res, e, 400, "malformed_json");
+        return std::nullopt;
+    }
+}
+
+void serve_file(const std::filesystem::path& path, const std::string& type,
+                httplib::Response& res) {
+    std::ifstream f(path, std::ios::binary);
+    if (!f)
+        return send_error(res, 404, "not_found", path.filename().string() + " is not available");
+    std::ostringstream ss;
+    ss << f.rdbuf();
+    res.status = 200;
+    res.set_content(ss.str(), type);
+}
+
+std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, const char* kind) {
+    std::optional<JobRecord> job = id ? s.jobs().get(*id) : std::nullopt;
+    if (job && job->kind != kind) return std::nullopt;
+    return job;
+}
+
+}  // namespace mist::server

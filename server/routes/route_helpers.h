@@ -1,0 +1,27 @@
+#pragma once
+// Helpers shared by the /v1/jobs and /v1/comparisons routes.
+#include <httplib.h>
+
+#include <cstdint>
+#include <filesystem>
+#include <nlohmann/json.hpp>
+#include <optional>
+#include <string>
+
+#include "server/job.h"
+
+namespace mist::server {
+
+class HttpServer;
+
+/// The id in the route's first capture; nullopt when it is 0 or does not fit (no such job).
+std::optional<int64_t> route_job_id(const httplib::Request& req);
+void send_not_found(httplib::Response& res, const std::string& what);
+/// The request body as JSON; answers 415 / 400 itself and returns nullopt when it is not.
+std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Response& res);
+/// 200 with the file's bytes, or 404 when it cannot be read.
+void serve_file(const std::filesystem::path& path, const std::string& type, httplib::Response& res);
+/// The record `id` when it is of `kind`: a comparison is not a job under /v1/jobs, and the reverse.
+std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, const char* kind);
+
+}  // namespace mist::server
