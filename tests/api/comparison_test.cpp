@@ -13,6 +13,7 @@
 #include "api/diagnostics.h"
 #include "renderer/film/image_io.h"
 #include "tests/support/render_helpers.h"
+#include "tests/support/small_scenes.h"
 #include "tests/support/test_paths.h"
 
 namespace mist {
@@ -21,29 +22,7 @@ namespace {
 namespace fs = std::filesystem;
 using nlohmann::json;
 
-const char* kTinyScene = R"(size 16 12
-camera 0 1 3 0 1 0 0 1 0 45
-integrator pathtracer
-maxdepth 3
-maxverts 4
-vertex -1 -1 0
-vertex 1 -1 0
-vertex 1 1 0
-vertex -1 1 0
-quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 10 10 10
-diffuse 0.7 0.7 0.7
-pushTransform
-translate 0 0 -1
-tri 0 1 2
-tri 0 2 3
-popTransform
-pushTransform
-rotate 1 0 0 -90
-tri 0 1 2
-tri 0 2 3
-popTransform
-sphere 0 0.4 0 0.3
-)";
+const std::string kTinyScene = test::small_box_test(16, 12, "integrator pathtracer\nmaxdepth 3\n");
 
 // A pixel with `n` samples, mean `m` and variance of the mean `v` in every channel.
 PixelStats stats(float m, float v, uint32_t n = 16) {

@@ -8,33 +8,12 @@
 #include <string>
 
 #include "tests/cli/cli_helpers.h"
+#include "tests/support/small_scenes.h"
 
 namespace mist::test {
 namespace {
 
-const char* kTinyBox = R"(size 12 8
-camera 0 1 3 0 1 0 0 1 0 45
-integrator pathtracer
-maxdepth 2
-maxverts 4
-vertex -1 -1 0
-vertex 1 -1 0
-vertex 1 1 0
-vertex -1 1 0
-quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 10 10 10
-diffuse 0.7 0.7 0.7
-pushTransform
-translate 0 0 -1
-tri 0 1 2
-tri 0 2 3
-popTransform
-pushTransform
-rotate 1 0 0 -90
-tri 0 1 2
-tri 0 2 3
-popTransform
-sphere 0 0.4 0 0.3
-)";
+const std::string kTinyBox = small_box_test(12, 8, "integrator pathtracer\nmaxdepth 2\n");
 
 std::filesystem::path tiny_suite() {
     const auto dir = scratch("bench_suite");

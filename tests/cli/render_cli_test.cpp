@@ -11,38 +11,16 @@
 
 #include "renderer/film/image_io.h"
 #include "tests/cli/cli_helpers.h"
+#include "tests/support/small_scenes.h"
 
 namespace mist::test {
 namespace {
 
 // A small diffuse box lit by a quad light: cheap, but every part of the path tracer runs.
-const char* kSmallScene = R"(size 32 24
-camera 0 1 3 0 1 0 0 1 0 45
-integrator pathtracer
-spp 4
-maxdepth 3
-nexteventestimation mis
-importancesampling brdf
-output small.png
-maxverts 4
-vertex -1 -1 0
-vertex 1 -1 0
-vertex 1 1 0
-vertex -1 1 0
-quadLight -0.25 1.99 -0.25 0 0 0.5 0.5 0 0 10 10 10
-diffuse 0.7 0.7 0.7
-pushTransform
-translate 0 0 -1
-tri 0 1 2
-tri 0 2 3
-popTransform
-pushTransform
-rotate 1 0 0 -90
-tri 0 1 2
-tri 0 2 3
-popTransform
-sphere 0 0.4 0 0.3
-)";
+const std::string kSmallScene = small_box_test(
+    32, 24,
+    "integrator pathtracer\nspp 4\nmaxdepth 3\nnexteventestimation mis\nimportancesampling brdf\n"
+    "output small.png\n");
 
 TEST(RenderCli, WritesExrWithMeanVarianceAndSampleChannels) {
     const auto scene = write_file("small.test", kSmallScene);
