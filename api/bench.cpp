@@ -22,7 +22,9 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
-double since(Clock::time_point t0) { return std::chrono::duration<double>(Clock::now() - t0).count(); }
+double since(Clock::time_point t0) {
+    return std::chrono::duration<double>(Clock::now() - t0).count();
+}
 
 std::string cpu_model() {
     std::ifstream f("/proc/cpuinfo");
@@ -111,7 +113,9 @@ BenchScene bench_scene(const BenchRequest& req, const std::filesystem::path& fil
         b.relmse = s.metrics.relmse;
         b.efficiency = s.efficiency;
         b.efficiency_ratio = s.efficiency_ratio;
-        b.raw_ratio = out.raw_embree_mrays_per_second > 0 ? b.mrays_per_second / out.raw_embree_mrays_per_second : 0;
+        b.raw_ratio = out.raw_embree_mrays_per_second > 0
+                          ? b.mrays_per_second / out.raw_embree_mrays_per_second
+                          : 0;
         if (s.consistency) b.consistency_share = s.consistency->share();
         b.biased = s.consistency && s.consistency->biased();
         out.strategies.push_back(std::move(b));
@@ -138,12 +142,14 @@ std::vector<std::filesystem::path> bench_suite_files(const std::filesystem::path
         if (e.is_regular_file() && (ext == ".test" || ext == ".json")) files.push_back(e.path());
     }
     if (ec) throw InputError("--suite", "cannot read '" + suite.string() + "': " + ec.message());
-    if (files.empty()) throw InputError("--suite", "no .test or .json scenes in '" + suite.string() + "'");
+    if (files.empty())
+        throw InputError("--suite", "no .test or .json scenes in '" + suite.string() + "'");
     std::sort(files.begin(), files.end());
     return files;
 }
 
-BenchResult run_bench(const BenchRequest& req, const std::function<void(size_t, size_t, const std::string&)>& on_scene) {
+BenchResult run_bench(const BenchRequest& req,
+                      const std::function<void(size_t, size_t, const std::string&)>& on_scene) {
     if ((req.budget.spp > 0) == (req.budget.seconds > 0))
         throw InputError("budget", "give exactly one of spp and seconds");
     if (req.strategies.empty()) throw InputError("--strategies", "no strategies given");
@@ -160,11 +166,14 @@ BenchResult run_bench(const BenchRequest& req, const std::function<void(size_t, 
     if (!req.note.empty()) result.machine["note"] = req.note;
     std::vector<std::string> names;
     for (const Strategy& s : req.strategies) names.push_back(s.name);
-    result.settings = {{"suite", req.suite.string()}, {"strategies", names}, {"threads", threads},
-                       {"reference_spp", req.reference_spp}, {"reference_strategy", "mis"},
-                       {"seed", req.seed}, {"raw_seconds", req.raw_seconds}};
-    if (req.budget.spp > 0) result.settings["spp"] = req.budget.spp;
-    else result.settings["seconds"] = req.budget.seconds;
+    result.settings = {
+        {"suite", req.suite.string()},        {"strategies", names},         {"threads", threads},
+        {"reference_spp", req.reference_spp}, {"reference_strategy", "mis"}, {"seed", req.seed},
+        {"raw_seconds", req.raw_seconds}};
+    if (req.budget.spp > 0)
+        result.settings["spp"] = req.budget.spp;
+    else
+        result.settings["seconds"] = req.budget.seconds;
 
     const auto t0 = Clock::now();
     tbb::task_arena arena(threads);
@@ -185,46 +194,66 @@ nlohmann::json bench_results_json(const BenchResult& r) {
     for (const BenchScene& s : r.scenes) {
         nlohmann::json strategies = nlohmann::json::array();
         for (const BenchStrategy& b : s.strategies)
-            strategies.push_back({{"name", b.name}, {"spp", b.spp}, {"seconds", b.seconds},
-                                  {"samples", b.samples}, {"rays", b.rays},
+            strategies.push_back({{"name", b.name},
+                                  {"spp", b.spp},
+                                  {"seconds", b.seconds},
+                                  {"samples", b.samples},
+                                  {"rays", b.rays},
                                   {"msamples_per_second", b.msamples_per_second},
-                                  {"mrays_per_second", b.mrays_per_second}, {"relmse", b.relmse},
-                                  {"efficiency", b.efficiency}, {"efficiency_ratio", b.efficiency_ratio},
-                                  {"raw_ratio", b.raw_ratio}, {"consistency_share", b.consistency_share},
+                                  {"mrays_per_second", b.mrays_per_second},
+                                  {"relmse", b.relmse},
+                                  {"efficiency", b.efficiency},
+                                  {"efficiency_ratio", b.efficiency_ratio},
+                                  {"raw_ratio", b.raw_ratio},
+                                  {"consistency_share", b.consistency_share},
                                   {"biased", b.biased}});
-        scenes.push_back({{"name", s.name}, {"file", s.file}, {"width", s.width}, {"height", s.height},
-                          {"triangles", s.triangles}, {"load_seconds", s.load_seconds},
-                          {"build_seconds", s.build_seconds}, {"reference_spp", s.reference_spp},
-                          {"reference_seconds", s.reference_seconds},
-                          {"raw_embree_mrays_per_second", s.raw_embree_mrays_per_second},
-                          {"raw_embree_camera_mrays_per_second", s.raw_embree_camera_mrays_per_second},
-                          {"raw_embree_bounce_mrays_per_second", s.raw_embree_bounce_mrays_per_second},
-                          {"raw_embree_rays_per_pass", s.raw_embree_rays},
-                          {"peak_rss_mb", s.peak_rss_mb}, {"strategies", strategies}});
+        scenes.push_back(
+            {{"name", s.name},
+             {"file", s.file},
+             {"width", s.width},
+             {"height", s.height},
+             {"triangles", s.triangles},
+             {"load_seconds", s.load_seconds},
+             {"build_seconds", s.build_seconds},
+             {"reference_spp", s.reference_spp},
+             {"reference_seconds", s.reference_seconds},
+             {"raw_embree_mrays_per_second", s.raw_embree_mrays_per_second},
+             {"raw_embree_camera_mrays_per_second", s.raw_embree_camera_mrays_per_second},
+             {"raw_embree_bounce_mrays_per_second", s.raw_embree_bounce_mrays_per_second},
+             {"raw_embree_rays_per_pass", s.raw_embree_rays},
+             {"peak_rss_mb", s.peak_rss_mb},
+             {"strategies", strategies}});
     }
-    return {{"machine", r.machine}, {"settings", r.settings}, {"scenes", scenes}, {"seconds", r.seconds},
+    return {{"machine", r.machine},
+            {"settings", r.settings},
+            {"scenes", scenes},
+            {"seconds", r.seconds},
             {"peak_rss_mb", r.peak_rss_mb}};
 }
 
 std::string bench_table(const BenchResult& r) {
     std::string out;
     char line[256];
-    std::snprintf(line, sizeof line, "%-16s %-12s %6s %8s %11s %8s %10s %11s %11s %6s\n", "scene", "strategy", "spp",
-                  "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency", "raw Mrays/s", "/raw");
+    std::snprintf(line, sizeof line, "%-16s %-12s %6s %8s %11s %8s %10s %11s %11s %6s\n", "scene",
+                  "strategy", "spp", "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency",
+                  "raw Mrays/s", "/raw");
     out += line;
     size_t runs = 0, biased = 0;
     for (const BenchScene& s : r.scenes)
         for (const BenchStrategy& b : s.strategies) {
-            std::snprintf(line, sizeof line, "%-16s %-12s %6u %8.3f %11.3f %8.3f %10.4g %11.4g %11.2f %6.2f\n",
+            std::snprintf(line, sizeof line,
+                          "%-16s %-12s %6u %8.3f %11.3f %8.3f %10.4g %11.4g %11.2f %6.2f\n",
                           s.name.c_str(), b.name.c_str(), b.spp, b.seconds, b.msamples_per_second,
-                          b.mrays_per_second, b.relmse, b.efficiency, s.raw_embree_mrays_per_second, b.raw_ratio);
+                          b.mrays_per_second, b.relmse, b.efficiency, s.raw_embree_mrays_per_second,
+                          b.raw_ratio);
             out += line;
             ++runs;
             biased += b.biased;
         }
     if (biased > 0) {
         std::snprintf(line, sizeof line,
-                      "note: the consistency check flags %zu of %zu runs as biased (consistency_share and biased in "
+                      "note: the consistency check flags %zu of %zu runs as biased "
+                      "(consistency_share and biased in "
                       "the results file)\n",
                       biased, runs);
         out += line;

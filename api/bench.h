@@ -11,7 +11,8 @@
 //   raw_embree_mrays_per_second = camera + cosine bounce rays through rtcIntersect1 alone
 //   raw_ratio           = mrays_per_second / raw_embree_mrays_per_second
 //   relmse, efficiency, efficiency_ratio: as in api/comparison.h (efficiency_ratio is to the
-//                         best strategy on the same scene; efficiency is not comparable across scenes)
+//                         best strategy on the same scene; efficiency is not comparable across
+//                         scenes)
 //   peak_rss_mb         = getrusage ru_maxrss, the process's peak so far (so per scene it is the
 //                         running maximum, not that scene's own peak)
 #include <cstdint>
@@ -45,7 +46,7 @@ struct BenchStrategy {
     double msamples_per_second = 0, mrays_per_second = 0;
     double relmse = 0, efficiency = 0, efficiency_ratio = 0, raw_ratio = 0;
     double consistency_share = 1;  ///< share of pixels passing the Z-test against the reference
-    bool biased = false;  ///< failed the consistency check against the reference
+    bool biased = false;           ///< failed the consistency check against the reference
 };
 
 struct BenchScene {

@@ -8,8 +8,8 @@
 #include <set>
 #include <stdexcept>
 
-#include "api/diagnostics.h"
 #include "api/comparison_reference.h"
+#include "api/diagnostics.h"
 #include "renderer/scene/scene.h"
 
 namespace mist {
@@ -27,7 +27,8 @@ const std::vector<Strategy>& presets() {
         std::vector<Strategy> s;
         // Every preset is a path tracer: the strategies are its sampling techniques (a .test
         // file without an integrator line would otherwise compare the course's raytracer).
-        auto add = [&](const char* name, std::initializer_list<std::pair<const char*, const char*>> kv) {
+        auto add = [&](const char* name,
+                       std::initializer_list<std::pair<const char*, const char*>> kv) {
             std::vector<SettingAssignment> overrides = preset({{"integrator", "pathtracer"}}, name);
             for (SettingAssignment& a : preset(kv, name)) overrides.push_back(std::move(a));
             s.push_back({name, std::move(overrides)});
@@ -36,8 +37,11 @@ const std::vector<Strategy>& presets() {
         add("cosine", {{"importance_sampling", "cosine"}, {"nee", "off"}});
         add("brdf", {{"importance_sampling", "brdf"}, {"nee", "off"}});
         add("nee", {{"importance_sampling", "brdf"}, {"nee", "on"}});
-        add("mis-balance", {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}});
-        add("mis", {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "power"},
+        add("mis-balance",
+            {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}});
+        add("mis", {{"importance_sampling", "brdf"},
+                    {"nee", "mis"},
+                    {"mis_heuristic", "power"},
                     {"mis_power", "2"}});
         return s;
     }();
@@ -88,7 +92,8 @@ std::vector<Strategy> parse_strategies(std::string_view list, const std::string&
             continue;
         }
         std::string msg = "unknown strategy '" + name + "'";
-        if (auto near = closest_name(name, strategy_preset_names())) msg += "; did you mean '" + *near + "'?";
+        if (auto near = closest_name(name, strategy_preset_names()))
+            msg += "; did you mean '" + *near + "'?";
         else {
             msg += " (known:";
             for (const std::string& n : strategy_preset_names()) msg += " " + n;
@@ -101,7 +106,8 @@ std::vector<Strategy> parse_strategies(std::string_view list, const std::string&
     return out;
 }
 
-ComparisonResult run_comparison(const ComparisonRequest& req, const ComparisonProgressCallback& progress,
+ComparisonResult run_comparison(const ComparisonRequest& req,
+                                const ComparisonProgressCallback& progress,
                                 RenderControl* control) {
     if ((req.budget.spp > 0) == (req.budget.seconds > 0))
         throw InputError("budget", "give exactly one of spp and seconds");
@@ -157,9 +163,11 @@ ComparisonResult run_comparison(const ComparisonRequest& req, const ComparisonPr
         // those of the same-settings strategy, correlating the two and breaking the Z-test.
         ref.settings.seed = req.base.seed ^ 0x5eed5eed5eed5eedull;
         ref.film = Film(result.width, result.height, false);
-        const RenderResult r = render_progressive(
-            *scene, ref.settings, ref.film, RenderBudget{req.reference.spp, 0}, control,
-            [&](uint32_t done, const RenderResult& so_far) { report("reference", done, so_far.seconds); });
+        const RenderResult r =
+            render_progressive(*scene, ref.settings, ref.film, RenderBudget{req.reference.spp, 0},
+                               control, [&](uint32_t done, const RenderResult& so_far) {
+                                   report("reference", done, so_far.seconds);
+                               });
         ref.spp = r.spp_done;
         ref.seconds = r.seconds;
         if (r.stats.canceled) {
@@ -188,10 +196,11 @@ ComparisonResult run_comparison(const ComparisonRequest& req, const ComparisonPr
             budget.seconds = timed ? req.budget.seconds - sr.render.seconds : 0;
             if (timed && budget.seconds <= 0) break;
             const double before = sr.render.seconds;
-            const RenderResult r = render_progressive(
-                *scene, sr.settings, sr.film, budget, control, [&](uint32_t done, const RenderResult& so_far) {
-                    report(sr.strategy.name, done, before + so_far.seconds);
-                });
+            const RenderResult r =
+                render_progressive(*scene, sr.settings, sr.film, budget, control,
+                                   [&](uint32_t done, const RenderResult& so_far) {
+                                       report(sr.strategy.name, done, before + so_far.seconds);
+                                   });
             sr.render.stats.add(r.stats, result.width);
             sr.render.spp_done = r.spp_done;
             sr.render.seconds += r.seconds;
@@ -214,7 +223,8 @@ ComparisonResult run_comparison(const ComparisonRequest& req, const ComparisonPr
     }
     double best = 0;
     for (const StrategyResult& s : result.strategies) best = std::max(best, s.efficiency);
-    for (StrategyResult& s : result.strategies) s.efficiency_ratio = best > 0 ? s.efficiency / best : 0;
+    for (StrategyResult& s : result.strategies)
+        s.efficiency_ratio = best > 0 ? s.efficiency / best : 0;
     return result;
 }
 

@@ -59,9 +59,9 @@ struct ComparisonBudget {
 struct ReferenceSpec {
     enum class Kind : uint8_t { None, Render, File };
     Kind kind = Kind::None;
-    uint32_t spp = 0;            ///< Render: samples per pixel
+    uint32_t spp = 0;              ///< Render: samples per pixel
     std::string strategy = "mis";  ///< Render: the preset it is rendered with
-    std::filesystem::path file;  ///< File: an EXR (R, G, B; variance.* and samples if present)
+    std::filesystem::path file;    ///< File: an EXR (R, G, B; variance.* and samples if present)
 };
 
 struct ComparisonRequest {
@@ -74,11 +74,11 @@ struct ComparisonRequest {
 };
 
 struct ComparisonProgress {
-    int stage = 0;        ///< 0-based: the reference (if rendered) first, then each strategy
+    int stage = 0;  ///< 0-based: the reference (if rendered) first, then each strategy
     int stage_count = 0;
-    std::string name;     ///< "reference" or the strategy's name
+    std::string name;  ///< "reference" or the strategy's name
     uint32_t spp_done = 0;
-    double seconds = 0;   ///< of this stage
+    double seconds = 0;  ///< of this stage
 };
 using ComparisonProgressCallback = std::function<void(const ComparisonProgress&)>;
 
@@ -96,7 +96,7 @@ struct ErrorMetrics {
 
 /// The per-pixel Z-test of an estimate against the reference (see comparison_metrics.cpp).
 struct Consistency {
-    size_t tested = 0;     ///< pixels tested
+    size_t tested = 0;  ///< pixels tested
     size_t passed = 0;
     size_t untested = 0;   ///< pixels whose estimate has no usable variance (see below)
     double threshold = 0;  ///< share below which `biased` is set
@@ -132,7 +132,7 @@ struct ReferenceResult {
     RenderSettings settings;
     uint32_t spp = 0;
     double seconds = 0;
-    Film film;             ///< empty (0x0) when kind is None
+    Film film;  ///< empty (0x0) when kind is None
     bool present() const { return kind != ReferenceSpec::Kind::None; }
 };
 

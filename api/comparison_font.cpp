@@ -99,7 +99,8 @@ std::array<Rows, 128> build_table() {
         Rows rows{};
         for (int r = 0; r < kGlyphHeight; ++r)
             for (int c = 0; c < kGlyphWidth; ++c)
-                if (g.art[r * (kGlyphWidth + 1) + c] == '#') rows[size_t(r)] |= uint8_t(1u << (4 - c));
+                if (g.art[r * (kGlyphWidth + 1) + c] == '#')
+                    rows[size_t(r)] |= uint8_t(1u << (4 - c));
         table[size_t(uint8_t(g.c))] = rows;
         if (g.c == '?') unknown = rows;
     }

@@ -15,7 +15,8 @@ struct Rgb8Image {
     std::vector<uint8_t> rgb;
 
     Rgb8Image() = default;
-    Rgb8Image(int w, int h, uint8_t fill = 0) : width(w), height(h), rgb(size_t(w) * size_t(h) * 3, fill) {}
+    Rgb8Image(int w, int h, uint8_t fill = 0)
+        : width(w), height(h), rgb(size_t(w) * size_t(h) * 3, fill) {}
     void set(int x, int y, uint8_t r, uint8_t g, uint8_t b) {
         if (x < 0 || y < 0 || x >= width || y >= height) return;
         uint8_t* p = &rgb[(size_t(y) * size_t(width) + size_t(x)) * 3];

@@ -83,7 +83,9 @@ Consistency consistency_check(const Film& film, const Film& reference) {
     MIST_CHECK(reference.width() == film.width() && reference.height() == film.height());
     const double alpha_channel = 1 - std::pow(1 - kConsistencyAlpha, 1.0 / 3.0);
     const double z_crit = normal_critical_value(alpha_channel);
-    auto equal = [](double a, double b) { return std::abs(a - b) <= 1e-6 * std::max(std::abs(a), std::abs(b)); };
+    auto equal = [](double a, double b) {
+        return std::abs(a - b) <= 1e-6 * std::max(std::abs(a), std::abs(b));
+    };
     Consistency out;
     for (int y = 0; y < film.height(); ++y) {
         for (int x = 0; x < film.width(); ++x) {
@@ -91,7 +93,8 @@ Consistency consistency_check(const Film& film, const Film& reference) {
             const PixelStats& q = reference.pixel(x, y);
             const Rgb vp = p.variance_of_mean(), vq = q.variance_of_mean();
             bool zero_p = true, zero_q = true;
-            for (int c = 0; c < 3; ++c) zero_p = zero_p && vp[c] == 0, zero_q = zero_q && vq[c] == 0;
+            for (int c = 0; c < 3; ++c)
+                zero_p = zero_p && vp[c] == 0, zero_q = zero_q && vq[c] == 0;
             if (zero_p && !zero_q) {
                 ++out.untested;
                 continue;
@@ -107,7 +110,8 @@ Consistency consistency_check(const Film& film, const Film& reference) {
         }
     }
     const double p0 = 1 - kConsistencyAlpha;
-    out.threshold = out.tested ? p0 - kBiasSigmas * std::sqrt(p0 * (1 - p0) / double(out.tested)) : 0;
+    out.threshold =
+        out.tested ? p0 - kBiasSigmas * std::sqrt(p0 * (1 - p0) / double(out.tested)) : 0;
     return out;
 }
 

@@ -19,7 +19,8 @@ namespace fs = std::filesystem;
 void write_png(const fs::path& path, const Rgb8Image& img) {
     auto out = OIIO::ImageOutput::create(path.string());
     const OIIO::ImageSpec spec(img.width, img.height, 3, OIIO::TypeDesc::UINT8);
-    if (!out || !out->open(path.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()))
+    if (!out || !out->open(path.string(), spec) ||
+        !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()))
         throw std::runtime_error(path.string() + ": cannot write image: " + OIIO::geterror());
     out->close();
 }
@@ -33,14 +34,17 @@ void write_text(const fs::path& path, const std::string& text) {
 // Heat map colour map: log10(relMSE) from kHeatLo to kHeatHi decades, piecewise linear through
 // black, purple, red, orange, yellow and white (an inferno-like ramp: dark = small error).
 constexpr double kHeatLo = -4, kHeatHi = 0;
-constexpr uint8_t kRamp[][3] = {{0, 0, 0}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
+constexpr uint8_t kRamp[][3] = {
+    {0, 0, 0}, {87, 16, 110}, {188, 55, 84}, {249, 142, 9}, {252, 255, 164}};
 
 void heat_colour(double relmse, uint8_t out[3]) {
     const double l = relmse > 0 ? std::log10(relmse) : kHeatLo;
-    const double t = std::clamp((l - kHeatLo) / (kHeatHi - kHeatLo), 0.0, 1.0) * (std::size(kRamp) - 1);
+    const double t =
+        std::clamp((l - kHeatLo) / (kHeatHi - kHeatLo), 0.0, 1.0) * (std::size(kRamp) - 1);
     const size_t i = std::min(size_t(t), std::size(kRamp) - 2);
     const double f = t - double(i);
-    for (int c = 0; c < 3; ++c) out[c] = uint8_t(std::lround(kRamp[i][c] * (1 - f) + kRamp[i + 1][c] * f));
+    for (int c = 0; c < 3; ++c)
+        out[c] = uint8_t(std::lround(kRamp[i][c] * (1 - f) + kRamp[i + 1][c] * f));
 }
 
 Rgb8Image tone_map(const Film& film, float gamma) {
@@ -66,7 +70,8 @@ Crop noisiest_region(const ComparisonResult& r) {
         for (int y = 0; y < r.height; ++y)
             for (int x = 0; x < r.width; ++x) {
                 const Rgb v = f.pixel(x, y).variance_of_mean();
-                var[size_t(y) * size_t(r.width) + size_t(x)] += double(v.r) + double(v.g) + double(v.b);
+                var[size_t(y) * size_t(r.width) + size_t(x)] +=
+                    double(v.r) + double(v.g) + double(v.b);
             }
     };
     if (r.reference.present()) add(r.reference.film);
@@ -77,7 +82,8 @@ Crop noisiest_region(const ComparisonResult& r) {
         for (int x = 0; x + c.w <= r.width; x += std::max(1, c.w / 4)) {
             double sum = 0;
             for (int j = 0; j < c.h; ++j)
-                for (int i = 0; i < c.w; ++i) sum += var[size_t(y + j) * size_t(r.width) + size_t(x + i)];
+                for (int i = 0; i < c.w; ++i)
+                    sum += var[size_t(y + j) * size_t(r.width) + size_t(x + i)];
             if (sum > best) best = sum, c.x = x, c.y = y;
         }
     return c;
@@ -87,7 +93,8 @@ Crop noisiest_region(const ComparisonResult& r) {
 Rgb8Image make_grid(const ComparisonResult& r) {
     std::vector<std::pair<std::string, Rgb8Image>> tiles;
     if (r.reference.present()) tiles.emplace_back("reference", tone_map(r.reference.film, r.gamma));
-    for (const StrategyResult& s : r.strategies) tiles.emplace_back(s.strategy.name, tone_map(s.film, r.gamma));
+    for (const StrategyResult& s : r.strategies)
+        tiles.emplace_back(s.strategy.name, tone_map(s.film, r.gamma));
     const Crop crop = noisiest_region(r);
     const int scale = r.width >= 96 ? 2 : 1, pad = 4;
     const int label_h = kGlyphHeight * scale + 2 * pad;
@@ -107,7 +114,8 @@ Rgb8Image make_grid(const ComparisonResult& r) {
         for (int y = 0; y < img.height; ++y)
             for (int x = 0; x < img.width; ++x) copy(x, y, ox + x, label_h + y);
         for (int y = 0; y < 2 * crop.h; ++y)
-            for (int x = 0; x < 2 * crop.w; ++x) copy(crop.x + x / 2, crop.y + y / 2, ox + x, crop_y + y);
+            for (int x = 0; x < 2 * crop.w; ++x)
+                copy(crop.x + x / 2, crop.y + y / 2, ox + x, crop_y + y);
         // Outline the crop's region on the full image.
         for (int x = 0; x < crop.w; ++x) {
             grid.set(ox + crop.x + x, label_h + crop.y, 255, 220, 0);
@@ -133,17 +141,20 @@ std::string cell(const nlohmann::json& v) {
 }
 
 std::string make_html(const ComparisonResult& r, const nlohmann::json& report) {
-    std::string h = "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mist comparison</title>\n"
-                    "<style>body{font-family:sans-serif;margin:1em}table{border-collapse:collapse}"
-                    "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
-                    "img{image-rendering:pixelated;margin:4px}</style></head><body>\n";
-    h += "<h1>Sampling strategy comparison</h1>\n<p>" + std::to_string(r.width) + "x" + std::to_string(r.height) +
-         ", budget " + report["budget"].dump() + ", errors against " +
-         (r.reference.present() ? std::string("the reference (") + report["reference"]["source"].get<std::string>() + ")"
+    std::string h =
+        "<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>mist comparison</title>\n"
+        "<style>body{font-family:sans-serif;margin:1em}table{border-collapse:collapse}"
+        "td,th{border:1px solid #ccc;padding:2px 6px;text-align:right}"
+        "img{image-rendering:pixelated;margin:4px}</style></head><body>\n";
+    h += "<h1>Sampling strategy comparison</h1>\n<p>" + std::to_string(r.width) + "x" +
+         std::to_string(r.height) + ", budget " + report["budget"].dump() + ", errors against " +
+         (r.reference.present() ? std::string("the reference (") +
+                                      report["reference"]["source"].get<std::string>() + ")"
                                 : std::string("the variance-based estimate (no reference)")) +
          ", relMSE eps " + cell(kRelMseEps) + ".</p>\n<table>\n<tr>";
-    const char* cols[] = {"name", "spp", "seconds", "rays_per_second", "mse", "relmse", "smape",
-                          "mean_variance", "efficiency", "efficiency_ratio", "consistency", "biased"};
+    const char* cols[] = {
+        "name",  "spp",           "seconds",    "rays_per_second",  "mse",         "relmse",
+        "smape", "mean_variance", "efficiency", "efficiency_ratio", "consistency", "biased"};
     for (const char* c : cols) h += std::string("<th>") + c + "</th>";
     h += "</tr>\n";
     for (const auto& s : report["strategies"]) {
@@ -152,14 +163,16 @@ std::string make_html(const ComparisonResult& r, const nlohmann::json& report) {
         h += "</tr>\n";
     }
     h += "</table>\n<h2>Images</h2>\n<p><img src=\"grid.png\" alt=\"grid\"></p>\n<p>";
-    if (r.reference.present()) h += "<img src=\"reference.png\" alt=\"reference\" title=\"reference\">";
+    if (r.reference.present())
+        h += "<img src=\"reference.png\" alt=\"reference\" title=\"reference\">";
     for (const auto& s : report["strategies"])
-        h += "<img src=\"" + s["images"]["png"].get<std::string>() + "\" alt=\"" + s["name"].get<std::string>() +
-             "\" title=\"" + s["name"].get<std::string>() + "\">";
+        h += "<img src=\"" + s["images"]["png"].get<std::string>() + "\" alt=\"" +
+             s["name"].get<std::string>() + "\" title=\"" + s["name"].get<std::string>() + "\">";
     h += "</p>\n<h2>relMSE per pixel (log10 from -4 to 0, dark to bright)</h2>\n<p>";
     for (const auto& s : report["strategies"])
-        h += "<img src=\"" + s["images"]["error"].get<std::string>() + "\" alt=\"" + s["name"].get<std::string>() +
-             " error\" title=\"" + s["name"].get<std::string>() + "\">";
+        h += "<img src=\"" + s["images"]["error"].get<std::string>() + "\" alt=\"" +
+             s["name"].get<std::string>() + " error\" title=\"" + s["name"].get<std::string>() +
+             "\">";
     h += "</p>\n<h2>Convergence</h2>\n" + convergence_svg(r) + "</body></html>\n";
     return h;
 }

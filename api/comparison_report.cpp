@@ -9,7 +9,9 @@ namespace {
 using nlohmann::json;
 
 // JSON has no infinities or NaNs; such a number is written as null.
-json number(double v) { return std::isfinite(v) ? json(v) : json(nullptr); }
+json number(double v) {
+    return std::isfinite(v) ? json(v) : json(nullptr);
+}
 
 json images_json(const std::string& stem, bool error_map) {
     json j = {{"exr", stem + ".exr"}, {"png", stem + ".png"}};
@@ -22,8 +24,8 @@ json images_json(const std::string& stem, bool error_map) {
 std::string strategy_file_stem(const std::string& name) {
     std::string s = name.empty() ? "strategy" : name;
     for (char& c : s) {
-        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') || (c >= '0' && c <= '9') ||
-                        c == '-' || c == '_';
+        const bool ok = (c >= 'a' && c <= 'z') || (c >= 'A' && c <= 'Z') ||
+                        (c >= '0' && c <= '9') || c == '-' || c == '_';
         if (!ok) c = '_';
     }
     // "reference" and the fixed outputs are taken.
@@ -40,24 +42,25 @@ json comparison_report_json(const ComparisonResult& r) {
     out["height"] = r.height;
     out["threads"] = r.threads;
     out["canceled"] = r.canceled;
-    out["budget"] = r.budget.spp > 0 ? json{{"spp", r.budget.spp}} : json{{"seconds", r.budget.seconds}};
+    out["budget"] =
+        r.budget.spp > 0 ? json{{"spp", r.budget.spp}} : json{{"seconds", r.budget.seconds}};
 
     json ref = json::object();
     switch (r.reference.kind) {
-    case ReferenceSpec::Kind::None:
-        ref["source"] = "none";
-        break;
-    case ReferenceSpec::Kind::Render:
-        ref["source"] = "rendered";
-        ref["strategy"] = r.reference.strategy;
-        ref["spp"] = r.reference.spp;
-        ref["seconds"] = r.reference.seconds;
-        ref["settings"] = settings_to_json(r.reference.settings);
-        break;
-    case ReferenceSpec::Kind::File:
-        ref["source"] = "file";
-        ref["file"] = r.reference.file;
-        break;
+        case ReferenceSpec::Kind::None:
+            ref["source"] = "none";
+            break;
+        case ReferenceSpec::Kind::Render:
+            ref["source"] = "rendered";
+            ref["strategy"] = r.reference.strategy;
+            ref["spp"] = r.reference.spp;
+            ref["seconds"] = r.reference.seconds;
+            ref["settings"] = settings_to_json(r.reference.settings);
+            break;
+        case ReferenceSpec::Kind::File:
+            ref["source"] = "file";
+            ref["file"] = r.reference.file;
+            break;
     }
     if (r.reference.present()) ref["images"] = images_json("reference", false);
     out["reference"] = ref;
@@ -71,7 +74,8 @@ json comparison_report_json(const ComparisonResult& r) {
         j["spp"] = s.render.spp_done;
         j["seconds"] = s.render.seconds;
         j["rays"] = s.render.stats.rays;
-        j["rays_per_second"] = number(double(s.render.stats.rays) / std::max(s.render.seconds, 1e-9));
+        j["rays_per_second"] =
+            number(double(s.render.stats.rays) / std::max(s.render.seconds, 1e-9));
         j["error_estimate"] = r.error_estimate();
         j["mse"] = number(s.metrics.mse);
         j["relmse"] = number(s.metrics.relmse);
@@ -91,14 +95,17 @@ json comparison_report_json(const ComparisonResult& r) {
         }
         json conv = json::array();
         for (const Checkpoint& c : s.convergence)
-            conv.push_back({{"spp", c.spp}, {"seconds", c.seconds}, {"mse", number(c.mse)},
+            conv.push_back({{"spp", c.spp},
+                            {"seconds", c.seconds},
+                            {"mse", number(c.mse)},
                             {"relmse", number(c.relmse)}});
         j["convergence"] = conv;
         j["images"] = images_json(stem, true);
         list.push_back(j);
     }
     out["strategies"] = list;
-    out["files"] = {{"grid", "grid.png"}, {"convergence", "convergence.svg"}, {"html", "report.html"}};
+    out["files"] = {
+        {"grid", "grid.png"}, {"convergence", "convergence.svg"}, {"html", "report.html"}};
     return out;
 }
 

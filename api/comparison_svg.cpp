@@ -25,11 +25,20 @@ std::string escape_xml(const std::string& s) {
     std::string out;
     for (char c : s) {
         switch (c) {
-        case '<': out += "&lt;"; break;
-        case '>': out += "&gt;"; break;
-        case '&': out += "&amp;"; break;
-        case '"': out += "&quot;"; break;
-        default: out += c;
+            case '<':
+                out += "&lt;";
+                break;
+            case '>':
+                out += "&gt;";
+                break;
+            case '&':
+                out += "&amp;";
+                break;
+            case '"':
+                out += "&quot;";
+                break;
+            default:
+                out += c;
         }
     }
     return out;
@@ -67,29 +76,34 @@ std::string convergence_svg(const ComparisonResult& result) {
          std::to_string(H) + "\" viewBox=\"0 0 " + std::to_string(W) + " " + std::to_string(H) +
          "\" font-family=\"sans-serif\" font-size=\"12\">\n";
     s += "<rect width=\"100%\" height=\"100%\" fill=\"white\"/>\n";
-    s += "<text x=\"" + std::to_string(left + pw / 2) + "\" y=\"18\" text-anchor=\"middle\">relMSE (" +
-         result.error_estimate() + ") vs seconds</text>\n";
+    s += "<text x=\"" + std::to_string(left + pw / 2) +
+         "\" y=\"18\" text-anchor=\"middle\">relMSE (" + result.error_estimate() +
+         ") vs seconds</text>\n";
     s += "<g class=\"axes\" stroke=\"#888\" fill=\"none\">\n";
     s += "<rect x=\"" + std::to_string(left) + "\" y=\"" + std::to_string(top) + "\" width=\"" +
          std::to_string(pw) + "\" height=\"" + std::to_string(ph) + "\"/>\n</g>\n";
     for (int e = x0; e <= x1; ++e) {
         const double x = px(std::pow(10.0, e));
         s += "<line class=\"tick\" x1=\"" + fmt("%.1f", x) + "\" y1=\"" + std::to_string(top + ph) +
-             "\" x2=\"" + fmt("%.1f", x) + "\" y2=\"" + std::to_string(top + ph + 5) + "\" stroke=\"#888\"/>\n";
-        s += "<text class=\"xtick\" x=\"" + fmt("%.1f", x) + "\" y=\"" + std::to_string(top + ph + 18) +
-             "\" text-anchor=\"middle\">1e" + std::to_string(e) + "</text>\n";
+             "\" x2=\"" + fmt("%.1f", x) + "\" y2=\"" + std::to_string(top + ph + 5) +
+             "\" stroke=\"#888\"/>\n";
+        s += "<text class=\"xtick\" x=\"" + fmt("%.1f", x) + "\" y=\"" +
+             std::to_string(top + ph + 18) + "\" text-anchor=\"middle\">1e" + std::to_string(e) +
+             "</text>\n";
     }
     for (int e = y0; e <= y1; ++e) {
         const double y = py(std::pow(10.0, e));
         s += "<line class=\"tick\" x1=\"" + std::to_string(left - 5) + "\" y1=\"" + fmt("%.1f", y) +
-             "\" x2=\"" + std::to_string(left) + "\" y2=\"" + fmt("%.1f", y) + "\" stroke=\"#888\"/>\n";
-        s += "<text class=\"ytick\" x=\"" + std::to_string(left - 8) + "\" y=\"" + fmt("%.1f", y + 4) +
-             "\" text-anchor=\"end\">1e" + std::to_string(e) + "</text>\n";
+             "\" x2=\"" + std::to_string(left) + "\" y2=\"" + fmt("%.1f", y) +
+             "\" stroke=\"#888\"/>\n";
+        s += "<text class=\"ytick\" x=\"" + std::to_string(left - 8) + "\" y=\"" +
+             fmt("%.1f", y + 4) + "\" text-anchor=\"end\">1e" + std::to_string(e) + "</text>\n";
     }
     s += "<text x=\"" + std::to_string(left + pw / 2) + "\" y=\"" + std::to_string(H - 10) +
          "\" text-anchor=\"middle\">seconds</text>\n";
-    s += "<text x=\"14\" y=\"" + std::to_string(top + ph / 2) + "\" text-anchor=\"middle\" transform=\"rotate(-90 14 " +
-         std::to_string(top + ph / 2) + ")\">relMSE</text>\n";
+    s += "<text x=\"14\" y=\"" + std::to_string(top + ph / 2) +
+         "\" text-anchor=\"middle\" transform=\"rotate(-90 14 " + std::to_string(top + ph / 2) +
+         ")\">relMSE</text>\n";
     for (size_t i = 0; i < result.strategies.size(); ++i) {
         const StrategyResult& st = result.strategies[i];
         const std::string colour = kPalette[i % std::size(kPalette)];
@@ -99,14 +113,14 @@ std::string convergence_svg(const ComparisonResult& result) {
             points += fmt("%.1f", px(c.seconds)) + "," + fmt("%.1f", py(c.relmse)) + " ";
         }
         const std::string name = escape_xml(st.strategy.name);
-        s += "<polyline class=\"series\" data-name=\"" + name + "\" fill=\"none\" stroke=\"" + colour +
-             "\" stroke-width=\"2\" points=\"" + points + "\"/>\n";
+        s += "<polyline class=\"series\" data-name=\"" + name + "\" fill=\"none\" stroke=\"" +
+             colour + "\" stroke-width=\"2\" points=\"" + points + "\"/>\n";
         const int ly = top + 10 + int(i) * 18;
-        s += "<line x1=\"" + std::to_string(left + pw + 12) + "\" y1=\"" + std::to_string(ly) + "\" x2=\"" +
-             std::to_string(left + pw + 32) + "\" y2=\"" + std::to_string(ly) + "\" stroke=\"" + colour +
-             "\" stroke-width=\"2\"/>\n";
-        s += "<text class=\"legend\" x=\"" + std::to_string(left + pw + 38) + "\" y=\"" + std::to_string(ly + 4) +
-             "\">" + name + "</text>\n";
+        s += "<line x1=\"" + std::to_string(left + pw + 12) + "\" y1=\"" + std::to_string(ly) +
+             "\" x2=\"" + std::to_string(left + pw + 32) + "\" y2=\"" + std::to_string(ly) +
+             "\" stroke=\"" + colour + "\" stroke-width=\"2\"/>\n";
+        s += "<text class=\"legend\" x=\"" + std::to_string(left + pw + 38) + "\" y=\"" +
+             std::to_string(ly + 4) + "\">" + name + "</text>\n";
     }
     s += "</svg>\n";
     return s;

@@ -99,12 +99,12 @@ struct Command {
 /// One pass over the text: lines are split into string_views in place and numbers are read with
 /// from_chars, so the 100k-triangle dragon parses in tens of milliseconds.
 class Parser {
-public:
+  public:
     explicit Parser(const std::string& file_name);
     void parse(std::string_view text);
     Cse168Scene finish();
 
-private:
+  private:
     static const std::vector<Command>& commands();
     static const std::vector<std::string>& command_names();
 

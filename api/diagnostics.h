@@ -16,7 +16,7 @@ struct Diagnostic {
 };
 
 class InputError : public std::runtime_error {
-public:
+  public:
     explicit InputError(std::vector<Diagnostic> diagnostics)
         : std::runtime_error(join(diagnostics)), m_diagnostics(std::move(diagnostics)) {}
     InputError(std::string location, std::string message)
@@ -24,7 +24,7 @@ public:
 
     const std::vector<Diagnostic>& diagnostics() const { return m_diagnostics; }
 
-private:
+  private:
     static std::string join(const std::vector<Diagnostic>& ds) {
         std::string s;
         for (const auto& d : ds) {

@@ -10,7 +10,8 @@ namespace {
 using nlohmann::json;
 
 /// Re-roots diagnostics of a sub-document under `prefix` ("/scene").
-void prefix_diagnostics(const InputError& e, const std::string& prefix, std::vector<Diagnostic>& out) {
+void prefix_diagnostics(const InputError& e, const std::string& prefix,
+                        std::vector<Diagnostic>& out) {
     for (const Diagnostic& d : e.diagnostics()) {
         const bool pointer = !d.location.empty() && d.location[0] == '/';
         out.push_back({pointer ? prefix + (d.location == "/" ? "" : d.location) : prefix,
@@ -18,7 +19,8 @@ void prefix_diagnostics(const InputError& e, const std::string& prefix, std::vec
     }
 }
 
-/// .test diagnostics are "scene_text:12"; the body pointer is /scene_text, the line goes in the message.
+/// .test diagnostics are "scene_text:12"; the body pointer is /scene_text, the line goes in the
+/// message.
 void cse168_diagnostics(const InputError& e, std::vector<Diagnostic>& out) {
     for (const Diagnostic& d : e.diagnostics()) {
         std::string msg = d.message;
@@ -36,18 +38,23 @@ void check_job_limits(const SceneDesc& scene, const RenderSettings& s, const Job
     const CameraDesc& c = scene.camera;
     if (c.width > limits.max_dimension || c.height > limits.max_dimension ||
         (long long)c.width * c.height > limits.max_pixels) {
-        errors.push_back({"/scene/camera", "image " + std::to_string(c.width) + "x" + std::to_string(c.height) +
-                                               " exceeds this server's limit (" + std::to_string(limits.max_dimension) +
-                                               " per side, " + std::to_string(limits.max_pixels) + " pixels)"});
+        errors.push_back(
+            {"/scene/camera", "image " + std::to_string(c.width) + "x" + std::to_string(c.height) +
+                                  " exceeds this server's limit (" +
+                                  std::to_string(limits.max_dimension) + " per side, " +
+                                  std::to_string(limits.max_pixels) + " pixels)"});
     }
     if (s.spp > limits.max_spp)
-        errors.push_back({"/settings/spp", "exceeds this server's limit of " + std::to_string(limits.max_spp)});
+        errors.push_back(
+            {"/settings/spp", "exceeds this server's limit of " + std::to_string(limits.max_spp)});
     if (s.max_depth > limits.max_depth)
-        errors.push_back({"/settings/max_depth", "exceeds this server's limit of " + std::to_string(limits.max_depth)});
+        errors.push_back({"/settings/max_depth",
+                          "exceeds this server's limit of " + std::to_string(limits.max_depth)});
     size_t triangles = 0;
     for (const MeshDesc& m : scene.meshes) triangles += m.triangles.size();
     if (triangles > limits.max_triangles)
-        errors.push_back({"/scene", std::to_string(triangles) + " triangles exceed this server's limit of " +
+        errors.push_back({"/scene", std::to_string(triangles) +
+                                        " triangles exceed this server's limit of " +
                                         std::to_string(limits.max_triangles)});
 }
 
@@ -57,7 +64,8 @@ RequestScene parse_request_scene(const json& body, const SceneJsonOptions& optio
     RequestScene out;
     const bool has_scene = body.contains("scene"), has_text = body.contains("scene_text");
     if (has_scene == has_text) {
-        r.error("/scene", "give exactly one of scene (a mist JSON scene) or scene_text (with scene_format)");
+        r.error("/scene",
+                "give exactly one of scene (a mist JSON scene) or scene_text (with scene_format)");
     } else if (has_scene) {
         if (body.contains("scene_format")) r.error("/scene_format", "only applies to scene_text");
         try {
@@ -72,7 +80,8 @@ RequestScene parse_request_scene(const json& body, const SceneJsonOptions& optio
     } else {
         const auto format = r.string(body, "", "scene_format", true);
         const auto text = r.string(body, "", "scene_text", true);
-        if (format && *format != "cse168") r.error("/scene_format", "must be \"cse168\" (or send a mist JSON scene as \"scene\")");
+        if (format && *format != "cse168")
+            r.error("/scene_format", "must be \"cse168\" (or send a mist JSON scene as \"scene\")");
         if (format && text && *format == "cse168") {
             try {
                 Cse168Scene s = parse_cse168(*text, "scene_text");
@@ -114,7 +123,8 @@ JobRequest parse_job_request(const json& body, const SceneJsonOptions& options,
     std::vector<SettingAssignment> scene_settings = std::move(scene.settings);
 
     std::vector<SettingAssignment> overrides;
-    if (body.contains("settings")) overrides = settings_from_json(body["settings"], "/settings", errors);
+    if (body.contains("settings"))
+        overrides = settings_from_json(body["settings"], "/settings", errors);
     if (auto p = r.integer(body, "", "priority", -1000, 1000)) req.priority = int(*p);
     if (auto n = r.string(body, "", "name")) {
         if (n->size() > 200) r.error("/name", "must be at most 200 characters");
@@ -127,9 +137,13 @@ JobRequest parse_job_request(const json& body, const SceneJsonOptions& options,
             r.error("/outputs", "must be a non-empty array of \"exr\" and/or \"png\"");
         } else {
             for (size_t i = 0; i < o.size(); ++i) {
-                if (o[i] == "exr") req.write_exr = true;
-                else if (o[i] == "png") req.write_png = true;
-                else r.error(JsonReader::child("/outputs", i), "must be \"exr\" or \"png\", got " + o[i].dump());
+                if (o[i] == "exr")
+                    req.write_exr = true;
+                else if (o[i] == "png")
+                    req.write_png = true;
+                else
+                    r.error(JsonReader::child("/outputs", i),
+                            "must be \"exr\" or \"png\", got " + o[i].dump());
             }
         }
     }

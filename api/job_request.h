@@ -17,10 +17,10 @@ namespace mist {
 
 /// Server-side limits on what one job may ask for.
 struct JobLimits {
-    int max_dimension = 8192;          ///< image width and height
-    long long max_pixels = 16'777'216; ///< width * height
+    int max_dimension = 8192;           ///< image width and height
+    long long max_pixels = 16'777'216;  ///< width * height
     int max_spp = 1 << 16;
-    int max_depth = 64;                ///< also caps -1 (unbounded) paths
+    int max_depth = 64;  ///< also caps -1 (unbounded) paths
     size_t max_triangles = 5'000'000;
 };
 
@@ -31,7 +31,7 @@ struct JobRequest {
     std::string name;
     bool write_exr = true;
     bool write_png = true;
-    SceneDesc desc;           ///< the parsed scene (not stored)
+    SceneDesc desc;  ///< the parsed scene (not stored)
 
     /// What a job record stores: everything needed to run it again after a restart.
     nlohmann::json to_spec() const;

@@ -99,7 +99,8 @@ std::optional<float> JsonReader::number(const nlohmann::json& obj, const std::st
 }
 
 std::optional<long long> JsonReader::integer(const nlohmann::json& obj, const std::string& pointer,
-                                             const char* key, long long lo, long long hi, bool required) {
+                                             const char* key, long long lo, long long hi,
+                                             bool required) {
     const nlohmann::json* v = member(obj, pointer, key, required);
     if (!v) return std::nullopt;
     if (!v->is_number_integer()) {
@@ -128,7 +129,8 @@ std::optional<std::string> JsonReader::string(const nlohmann::json& obj, const s
     return v->get<std::string>();
 }
 
-std::optional<bool> JsonReader::boolean(const nlohmann::json& obj, const std::string& pointer, const char* key) {
+std::optional<bool> JsonReader::boolean(const nlohmann::json& obj, const std::string& pointer,
+                                        const char* key) {
     const nlohmann::json* v = member(obj, pointer, key, false);
     if (!v) return std::nullopt;
     if (!v->is_boolean()) {

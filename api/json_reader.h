@@ -25,7 +25,7 @@ inline nlohmann::json json_float(float v) {
 }
 
 class JsonReader {
-public:
+  public:
     explicit JsonReader(std::vector<Diagnostic>& errors) : m_errors(errors) {}
 
     void error(const std::string& pointer, std::string message) {
@@ -46,23 +46,26 @@ public:
     std::optional<float> number(const nlohmann::json& obj, const std::string& pointer,
                                 const char* key, float lo, float hi, bool required = false);
     std::optional<long long> integer(const nlohmann::json& obj, const std::string& pointer,
-                                     const char* key, long long lo, long long hi, bool required = false);
+                                     const char* key, long long lo, long long hi,
+                                     bool required = false);
     std::optional<std::string> string(const nlohmann::json& obj, const std::string& pointer,
                                       const char* key, bool required = false);
-    std::optional<bool> boolean(const nlohmann::json& obj, const std::string& pointer, const char* key);
-    std::optional<Vec3f> vec3(const nlohmann::json& obj, const std::string& pointer, const char* key,
-                              bool required = false);
+    std::optional<bool> boolean(const nlohmann::json& obj, const std::string& pointer,
+                                const char* key);
+    std::optional<Vec3f> vec3(const nlohmann::json& obj, const std::string& pointer,
+                              const char* key, bool required = false);
     /// A colour: three finite numbers >= 0.
     std::optional<Rgb> rgb(const nlohmann::json& obj, const std::string& pointer, const char* key,
                            bool required = false);
 
     /// Element-level parsers for arrays.
-    std::optional<float> as_number(const nlohmann::json& v, const std::string& pointer, float lo, float hi);
+    std::optional<float> as_number(const nlohmann::json& v, const std::string& pointer, float lo,
+                                   float hi);
     std::optional<Vec3f> as_vec3(const nlohmann::json& v, const std::string& pointer);
 
-private:
-    const nlohmann::json* member(const nlohmann::json& obj, const std::string& pointer, const char* key,
-                                 bool required);
+  private:
+    const nlohmann::json* member(const nlohmann::json& obj, const std::string& pointer,
+                                 const char* key, bool required);
     std::vector<Diagnostic>& m_errors;
 };
 

@@ -42,7 +42,8 @@ ObjMesh load_obj_mesh(const std::filesystem::path& path) {
     for (const tinyobj::shape_t& shape : reader.GetShapes()) {
         const auto& idx = shape.mesh.indices;
         for (size_t f = 0; f < shape.mesh.num_face_vertices.size(); ++f) {
-            if (shape.mesh.num_face_vertices[f] != 3) throw std::runtime_error("face is not a triangle");
+            if (shape.mesh.num_face_vertices[f] != 3)
+                throw std::runtime_error("face is not a triangle");
             std::array<uint32_t, 3> tri{};
             for (int k = 0; k < 3; ++k) {
                 const tinyobj::index_t i = idx[3 * f + size_t(k)];

@@ -1,7 +1,7 @@
 #pragma once
 // Wavefront OBJ meshes through tinyobjloader: positions, per-vertex normals where present
-// (vertices with different normals are split), polygons triangulated (by tinyobjloader), and the MTL
-// file's materials (Kd -> kd, Ks -> ks, Ns -> shininess, Ke -> emission; "phong" when Ks is
+// (vertices with different normals are split), polygons triangulated (by tinyobjloader), and the
+// MTL file's materials (Kd -> kd, Ks -> ks, Ns -> shininess, Ke -> emission; "phong" when Ks is
 // non-black, else "diffuse").
 #include <filesystem>
 #include <string>

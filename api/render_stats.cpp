@@ -17,7 +17,9 @@ nlohmann::json render_stats_json(const RenderResult& r, const Film& film) {
         {"mean_variance", film.mean_variance()},
         {"mean_relative_variance", film.mean_relative_variance()},
         {"invalid_samples",
-         {{"nan", r.stats.invalid.nan}, {"inf", r.stats.invalid.inf}, {"negative", r.stats.invalid.negative}}},
+         {{"nan", r.stats.invalid.nan},
+          {"inf", r.stats.invalid.inf},
+          {"negative", r.stats.invalid.negative}}},
         {"first_invalid_sample",
          first.empty() ? nlohmann::json(nullptr)
                        : nlohmann::json{{"x", first.x}, {"y", first.y}, {"sample", first.sample}}},

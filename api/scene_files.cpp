@@ -5,7 +5,8 @@
 namespace mist {
 
 std::optional<std::filesystem::path> resolve_scene_file(const std::filesystem::path& base,
-                                                        const std::string& reference, std::string& why) {
+                                                        const std::string& reference,
+                                                        std::string& why) {
     namespace fs = std::filesystem;
     const fs::path ref(reference);
     if (reference.empty() || ref.is_absolute() || ref.has_root_name() || ref.has_root_directory()) {

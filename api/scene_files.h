@@ -11,6 +11,7 @@ namespace mist {
 /// Resolves `reference` under `base`. Returns the path, or nullopt with `why` set
 /// ("file not found: bunny.obj", "must be a relative path inside the scene folder").
 std::optional<std::filesystem::path> resolve_scene_file(const std::filesystem::path& base,
-                                                        const std::string& reference, std::string& why);
+                                                        const std::string& reference,
+                                                        std::string& why);
 
 }  // namespace mist

@@ -26,8 +26,10 @@ std::optional<size_t> find_excess_nesting(std::string_view text) {
     for (size_t i = 0; i < text.size(); ++i) {
         const char c = text[i];
         if (in_string) {
-            if (c == '\\') ++i;
-            else if (c == '"') in_string = false;
+            if (c == '\\')
+                ++i;
+            else if (c == '"')
+                in_string = false;
         } else if (c == '"') {
             in_string = true;
         } else if (c == '[' || c == '{') {
@@ -42,8 +44,10 @@ std::optional<size_t> find_excess_nesting(std::string_view text) {
 std::string line_col(std::string_view text, size_t byte) {
     size_t line = 1, col = 1;
     for (size_t i = 0; i < byte && i < text.size(); ++i) {
-        if (text[i] == '\n') ++line, col = 1;
-        else ++col;
+        if (text[i] == '\n')
+            ++line, col = 1;
+        else
+            ++col;
     }
     return std::to_string(line) + ":" + std::to_string(col);
 }
@@ -54,7 +58,9 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
     if (it == obj.end()) return Mat4{};
     const std::string tp = JsonReader::child(ptr, "transform");
     if (!it->is_array()) {
-        r.error(tp, "must be an array of steps ({\"translate\"}, {\"rotate\"}, {\"scale\"}, {\"matrix\"})");
+        r.error(
+            tp,
+            "must be an array of steps ({\"translate\"}, {\"rotate\"}, {\"scale\"}, {\"matrix\"})");
         return std::nullopt;
     }
     Mat4 m;
@@ -118,7 +124,8 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
                     continue;
                 }
                 for (size_t col = 0; col < 4; ++col) {
-                    const auto v = r.as_number(rows[row][col], JsonReader::child(rowp, col), -FLT_MAX, FLT_MAX);
+                    const auto v = r.as_number(rows[row][col], JsonReader::child(rowp, col),
+                                               -FLT_MAX, FLT_MAX);
                     if (v) mm.m[row][col] = *v;
                     ok = ok && v.has_value();
                 }
@@ -141,19 +148,24 @@ std::optional<Mat4> read_transform(JsonReader& r, const json& obj, const std::st
 }
 
 class SceneReader {
-public:
+  public:
     SceneReader(const SceneJsonOptions& options, std::vector<Diagnostic>& errors)
         : m_options(options), m_r(errors) {}
 
     JsonScene read(const json& doc) {
         JsonScene out;
-        if (!m_r.check_object(doc, "", {"$schema", "version", "camera", "output", "materials", "objects", "lights", "settings"},
+        if (!m_r.check_object(doc, "",
+                              {"$schema", "version", "camera", "output", "materials", "objects",
+                               "lights", "settings"},
                               {"version", "camera"}))
             return out;
-        if (const auto v = m_r.integer(doc, "", "version", 0, 1 << 30); v && *v != kSceneFormatVersion)
-            m_r.error("/version", "unsupported version " + std::to_string(*v) + " (this mist reads version " +
+        if (const auto v = m_r.integer(doc, "", "version", 0, 1 << 30);
+            v && *v != kSceneFormatVersion)
+            m_r.error("/version", "unsupported version " + std::to_string(*v) +
+                                      " (this mist reads version " +
                                       std::to_string(kSceneFormatVersion) + ")");
-        if (doc.contains("$schema") && !doc["$schema"].is_string()) m_r.error("/$schema", "must be a string");
+        if (doc.contains("$schema") && !doc["$schema"].is_string())
+            m_r.error("/$schema", "must be a string");
         if (doc.contains("camera")) read_camera(doc["camera"], out.scene.camera);
         if (auto o = m_r.string(doc, "", "output")) out.scene.output = *o;
         if (doc.contains("materials")) read_materials(doc["materials"], out.scene);
@@ -189,13 +201,14 @@ public:
         for (SphereDesc& s : scene.spheres) s.material = new_index[s.material];
     }
 
-private:
+  private:
     void read_camera(const json& c, CameraDesc& cam) {
         const std::string p = "/camera";
         if (!m_r.check_object(c, p, {"eye", "look_at", "up", "fovy", "width", "height"},
                               {"eye", "look_at", "fovy", "width", "height"}))
             return;
-        const auto eye = m_r.vec3(c, p, "eye"), at = m_r.vec3(c, p, "look_at"), up = m_r.vec3(c, p, "up");
+        const auto eye = m_r.vec3(c, p, "eye"), at = m_r.vec3(c, p, "look_at"),
+                   up = m_r.vec3(c, p, "up");
         if (eye) cam.eye = *eye;
         if (at) cam.look_at = *at;
         if (up) cam.up = *up;
@@ -207,7 +220,8 @@ private:
         if (auto h = m_r.integer(c, p, "height", 1, kMaxImageSize)) cam.height = int(*h);
         if (eye && at) {
             const Vec3f view = *at - *eye;
-            if (!(length(view) > 0)) m_r.error(p + "/look_at", "must differ from eye");
+            if (!(length(view) > 0))
+                m_r.error(p + "/look_at", "must differ from eye");
             else if (!(length(cross(view, cam.up)) > 1e-6f * length(view) * length(cam.up)))
                 m_r.error(p + "/up", "must not be parallel to the view direction");
         }
@@ -232,10 +246,12 @@ private:
             if (*type == "diffuse") {
                 m_r.check_object(m, p, {"type", "kd", "emission", "ambient"});
             } else if (*type == "phong") {
-                m_r.check_object(m, p, {"type", "kd", "ks", "shininess", "roughness", "emission", "ambient"});
+                m_r.check_object(
+                    m, p, {"type", "kd", "ks", "shininess", "roughness", "emission", "ambient"});
             } else if (*type == "ggx") {
                 d.brdf = BrdfKind::Ggx;
-                m_r.check_object(m, p, {"type", "kd", "ks", "roughness", "shininess", "emission", "ambient"});
+                m_r.check_object(
+                    m, p, {"type", "kd", "ks", "roughness", "shininess", "emission", "ambient"});
             } else {
                 m_r.error(p + "/type", "must be one of diffuse, phong, ggx; got '" + *type + "'");
                 continue;
@@ -262,7 +278,8 @@ private:
         return std::nullopt;
     }
 
-    std::optional<uint32_t> material_ref(const json& obj, const std::string& p, const char* key, bool required) {
+    std::optional<uint32_t> material_ref(const json& obj, const std::string& p, const char* key,
+                                         bool required) {
         const auto name = m_r.string(obj, p, key, required);
         return name ? lookup_material(*name, JsonReader::child(p, key)) : std::nullopt;
     }
@@ -281,11 +298,17 @@ private:
             }
             const auto type = m_r.string(o, p, "type", true);
             if (!type) continue;
-            if (*type == "sphere") read_sphere(o, p, scene);
-            else if (*type == "mesh") read_mesh(o, p, scene);
-            else if (*type == "obj") read_obj(o, p, scene);
-            else if (*type == "quad") read_quad_object(o, p, scene);
-            else m_r.error(p + "/type", "must be one of sphere, mesh, obj, quad; got '" + *type + "'");
+            if (*type == "sphere")
+                read_sphere(o, p, scene);
+            else if (*type == "mesh")
+                read_mesh(o, p, scene);
+            else if (*type == "obj")
+                read_obj(o, p, scene);
+            else if (*type == "quad")
+                read_quad_object(o, p, scene);
+            else
+                m_r.error(p + "/type",
+                          "must be one of sphere, mesh, obj, quad; got '" + *type + "'");
         }
     }
 
@@ -324,7 +347,9 @@ private:
     }
 
     void read_mesh(const json& o, const std::string& p, SceneDesc& scene) {
-        m_r.check_object(o, p, {"type", "vertices", "normals", "triangles", "material", "materials", "triangle_materials", "transform"},
+        m_r.check_object(o, p,
+                         {"type", "vertices", "normals", "triangles", "material", "materials",
+                          "triangle_materials", "transform"},
                          {"vertices", "triangles"});
         const size_t errors_before = m_r.error_count();
         MeshDesc mesh;
@@ -337,22 +362,27 @@ private:
                     break;
                 }
             if (mesh.normals.size() != mesh.positions.size())
-                m_r.error(p + "/normals", "must have one normal per vertex (" + std::to_string(mesh.positions.size()) + ")");
+                m_r.error(p + "/normals", "must have one normal per vertex (" +
+                                              std::to_string(mesh.positions.size()) + ")");
         }
         read_triangles(o, p, mesh);
         if (mesh.positions.empty()) m_r.error(p + "/vertices", "must not be empty");
         if (mesh.triangles.empty()) m_r.error(p + "/triangles", "must not be empty");
         // One material for the mesh, or a palette plus one palette index per triangle.
         if (o.contains("materials") || o.contains("triangle_materials")) {
-            if (o.contains("material")) m_r.error(p + "/material", "give either material or materials + triangle_materials");
+            if (o.contains("material"))
+                m_r.error(p + "/material",
+                          "give either material or materials + triangle_materials");
             std::vector<uint32_t> palette;
             if (const auto it = o.find("materials"); it != o.end() && it->is_array()) {
                 for (size_t k = 0; k < it->size(); ++k) {
                     const std::string ep = JsonReader::child(p + "/materials", k);
                     const json& name = (*it)[k];
                     std::optional<uint32_t> id;
-                    if (name.is_string()) id = lookup_material(name.get<std::string>(), ep);
-                    else m_r.error(ep, "must be a material name");
+                    if (name.is_string())
+                        id = lookup_material(name.get<std::string>(), ep);
+                    else
+                        m_r.error(ep, "must be a material name");
                     palette.push_back(id.value_or(0));
                 }
             } else {
@@ -360,13 +390,16 @@ private:
             }
             const auto tm = o.find("triangle_materials");
             if (tm == o.end() || !tm->is_array() || tm->size() != mesh.triangles.size()) {
-                m_r.error(p + "/triangle_materials", "must hold one index into materials per triangle");
+                m_r.error(p + "/triangle_materials",
+                          "must hold one index into materials per triangle");
             } else {
                 for (size_t k = 0; k < tm->size(); ++k) {
                     const json& v = (*tm)[k];
-                    if (!v.is_number_integer() || v.get<int64_t>() < 0 || uint64_t(v.get<int64_t>()) >= palette.size()) {
+                    if (!v.is_number_integer() || v.get<int64_t>() < 0 ||
+                        uint64_t(v.get<int64_t>()) >= palette.size()) {
                         m_r.error(JsonReader::child(p + "/triangle_materials", k),
-                                  "must be an index into materials (0.." + std::to_string(int64_t(palette.size()) - 1) + ")");
+                                  "must be an index into materials (0.." +
+                                      std::to_string(int64_t(palette.size()) - 1) + ")");
                         break;
                     }
                     mesh.triangle_materials.push_back(palette[v.get<size_t>()]);
@@ -381,10 +414,12 @@ private:
     }
 
     void read_obj(const json& o, const std::string& p, SceneDesc& scene) {
-        m_r.check_object(o, p, {"type", "file", "material", "obj_materials", "transform"}, {"file"});
+        m_r.check_object(o, p, {"type", "file", "material", "obj_materials", "transform"},
+                         {"file"});
         const size_t errors_before = m_r.error_count();
         const auto file = m_r.string(o, p, "file", false);
-        const auto fallback = o.contains("material") ? material_ref(o, p, "material", true) : std::nullopt;
+        const auto fallback =
+            o.contains("material") ? material_ref(o, p, "material", true) : std::nullopt;
         const bool use_obj_materials = m_r.boolean(o, p, "obj_materials").value_or(true);
         const auto t = read_transform(m_r, o, p);
         if (!file || m_r.error_count() != errors_before || !t) return;
@@ -414,7 +449,8 @@ private:
             } else if (fallback) {
                 tm = *fallback;
             } else {
-                m_r.error(p + "/material", "is required: " + *file + " has faces without a material");
+                m_r.error(p + "/material",
+                          "is required: " + *file + " has faces without a material");
                 return;
             }
         }
@@ -424,7 +460,8 @@ private:
     void read_quad_object(const json& o, const std::string& p, SceneDesc& scene) {
         m_r.check_object(o, p, {"type", "corner", "edge_ab", "edge_ac", "material", "transform"},
                          {"corner", "edge_ab", "edge_ac", "material"});
-        const auto a = m_r.vec3(o, p, "corner"), ab = m_r.vec3(o, p, "edge_ab"), ac = m_r.vec3(o, p, "edge_ac");
+        const auto a = m_r.vec3(o, p, "corner"), ab = m_r.vec3(o, p, "edge_ab"),
+                   ac = m_r.vec3(o, p, "edge_ac");
         const auto mat = material_ref(o, p, "material", false);
         const auto t = read_transform(m_r, o, p);
         if (!a || !ab || !ac || !mat || !t) return;
@@ -439,7 +476,8 @@ private:
         add_mesh(std::move(mesh), *t, p, scene);
     }
 
-    void read_vec3_array(const json& o, const std::string& p, const char* key, std::vector<Vec3f>& out) {
+    void read_vec3_array(const json& o, const std::string& p, const char* key,
+                         std::vector<Vec3f>& out) {
         const auto it = o.find(key);
         if (it == o.end()) return;
         const std::string ap = JsonReader::child(p, key);
@@ -473,7 +511,8 @@ private:
             }
             std::array<uint32_t, 3> tri{};
             for (size_t k = 0; k < 3; ++k) {
-                if (!t[k].is_number_integer() || t[k].get<int64_t>() < 0 || uint64_t(t[k].get<int64_t>()) >= n) {
+                if (!t[k].is_number_integer() || t[k].get<int64_t>() < 0 ||
+                    uint64_t(t[k].get<int64_t>()) >= n) {
                     m_r.error(JsonReader::child(tp, k), "index " + t[k].dump() + " out of range (" +
                                                             std::to_string(n) + " vertices)");
                     return;
@@ -501,7 +540,8 @@ private:
             if (*type == "quad") {
                 m_r.check_object(l, p, {"type", "corner", "edge_ab", "edge_ac", "radiance"},
                                  {"corner", "edge_ab", "edge_ac", "radiance"});
-                const auto a = m_r.vec3(l, p, "corner"), ab = m_r.vec3(l, p, "edge_ab"), ac = m_r.vec3(l, p, "edge_ac");
+                const auto a = m_r.vec3(l, p, "corner"), ab = m_r.vec3(l, p, "edge_ab"),
+                           ac = m_r.vec3(l, p, "edge_ac");
                 const auto le = m_r.rgb(l, p, "radiance");
                 if (!a || !ab || !ac || !le) continue;
                 if (!(length(cross(*ab, *ac)) > 0)) {
@@ -510,18 +550,21 @@ private:
                 }
                 scene.quad_lights.push_back({*a, *ab, *ac, *le, {p, 0}});
             } else if (*type == "point") {
-                m_r.check_object(l, p, {"type", "position", "intensity", "attenuation"}, {"position", "intensity"});
+                m_r.check_object(l, p, {"type", "position", "intensity", "attenuation"},
+                                 {"position", "intensity"});
                 const auto pos = m_r.vec3(l, p, "position");
                 const auto intensity = m_r.rgb(l, p, "intensity");
                 Vec3f att{1, 0, 0};
                 if (l.contains("attenuation")) {
                     const auto a = m_r.rgb(l, p, "attenuation");  // three numbers >= 0
-                    if (a && a->r + a->g + a->b <= 0) m_r.error(p + "/attenuation", "must not be all zero");
+                    if (a && a->r + a->g + a->b <= 0)
+                        m_r.error(p + "/attenuation", "must not be all zero");
                     if (a) att = {a->r, a->g, a->b};
                 }
                 if (pos && intensity) scene.point_lights.push_back({*pos, *intensity, att, {p, 0}});
             } else if (*type == "directional") {
-                m_r.check_object(l, p, {"type", "direction", "radiance"}, {"direction", "radiance"});
+                m_r.check_object(l, p, {"type", "direction", "radiance"},
+                                 {"direction", "radiance"});
                 const auto dir = m_r.vec3(l, p, "direction");
                 const auto le = m_r.rgb(l, p, "radiance");
                 if (dir && !(length(*dir) > 0)) {
@@ -530,7 +573,8 @@ private:
                 }
                 if (dir && le) scene.directional_lights.push_back({*dir, *le, {p, 0}});
             } else {
-                m_r.error(p + "/type", "must be one of quad, point, directional; got '" + *type + "'");
+                m_r.error(p + "/type",
+                          "must be one of quad, point, directional; got '" + *type + "'");
             }
         }
     }
@@ -551,11 +595,13 @@ json parse_json_text(std::string_view text, const std::string& source) {
     } catch (const json::parse_error& e) {
         std::string msg = e.what();
         // "[json.exception.parse_error.101] parse error at line 1, column 5: syntax error ..."
-        if (const auto colon = msg.find(": "); colon != std::string::npos) msg = msg.substr(colon + 2);
+        if (const auto colon = msg.find(": "); colon != std::string::npos)
+            msg = msg.substr(colon + 2);
         throw InputError(source + ":" + line_col(text, e.byte > 0 ? e.byte - 1 : 0), msg);
     } catch (const json::exception& e) {
         std::string msg = e.what();
-        if (const auto close = msg.find("] "); close != std::string::npos) msg = msg.substr(close + 2);
+        if (const auto close = msg.find("] "); close != std::string::npos)
+            msg = msg.substr(close + 2);
         throw InputError(source, msg);
     }
 }

@@ -18,7 +18,8 @@ LoadedScene load_scene_file(const std::filesystem::path& path) {
         JsonScene s = read_scene_json_file(path);
         return {std::move(s.scene), std::move(s.settings)};
     }
-    throw InputError(path.string(), "unsupported scene format '" + ext + "' (expected .test or .json)");
+    throw InputError(path.string(),
+                     "unsupported scene format '" + ext + "' (expected .test or .json)");
 }
 
 std::vector<SettingAssignment> load_settings_file(const std::filesystem::path& path) {
@@ -29,8 +30,10 @@ std::vector<SettingAssignment> load_settings_file(const std::filesystem::path& p
     const nlohmann::json doc = parse_json_text(ss.str(), path.string());
     const bool wrapped = doc.is_object() && doc.contains("settings");
     std::vector<Diagnostic> errors;
-    auto out = settings_from_json(wrapped ? doc["settings"] : doc, wrapped ? "/settings" : "", errors);
-    if (wrapped && doc.size() > 1) errors.push_back({"/", "a settings file holds only a settings object"});
+    auto out =
+        settings_from_json(wrapped ? doc["settings"] : doc, wrapped ? "/settings" : "", errors);
+    if (wrapped && doc.size() > 1)
+        errors.push_back({"/", "a settings file holds only a settings object"});
     for (Diagnostic& d : errors) d.location = path.string() + ": " + d.location;
     if (!errors.empty()) throw InputError(std::move(errors));
     for (SettingAssignment& a : out) a.location = path.string() + ": " + a.location;

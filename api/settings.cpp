@@ -30,12 +30,12 @@ constexpr EnumName<DirectionSampling> kDirectionSamplings[] = {
     {"cosine", DirectionSampling::Cosine},
     {"brdf", DirectionSampling::Brdf},
 };
-constexpr EnumName<MisHeuristic> kHeuristics[] = {
-    {"balance", MisHeuristic::Balance}, {"power", MisHeuristic::Power}};
-constexpr EnumName<SamplerKind> kSamplers[] = {
-    {"centered", SamplerKind::Centered}, {"independent", SamplerKind::Independent}};
-constexpr EnumName<LightSelection> kLightSelections[] = {
-    {"uniform", LightSelection::Uniform}, {"power", LightSelection::Power}};
+constexpr EnumName<MisHeuristic> kHeuristics[] = {{"balance", MisHeuristic::Balance},
+                                                  {"power", MisHeuristic::Power}};
+constexpr EnumName<SamplerKind> kSamplers[] = {{"centered", SamplerKind::Centered},
+                                               {"independent", SamplerKind::Independent}};
+constexpr EnumName<LightSelection> kLightSelections[] = {{"uniform", LightSelection::Uniform},
+                                                         {"power", LightSelection::Power}};
 
 template <typename Enum, size_t N>
 const char* enum_name(const EnumName<Enum> (&table)[N], Enum v) {
@@ -106,72 +106,91 @@ const std::vector<KeyEntry>& key_table() {
         {"integrator",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kIntegrators, "integrator", v, s.integrator);
-         }, SettingKind::Choice},
+         },
+         SettingKind::Choice},
         {"spp",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("spp", v, 1, 1 << 24, n);
              if (!e) s.spp = int(n);
              return e;
-         }, SettingKind::Integer},
+         },
+         SettingKind::Integer},
         {"max_depth",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("max_depth", v, -1, kMaxPathBounces, n);
              if (!e) s.max_depth = int(n);
              return e;
-         }, SettingKind::Integer},
-        {"nee", [](RenderSettings& s, std::string_view v) { return parse_enum(kNeeModes, "nee", v, s.nee); }, SettingKind::Choice},
+         },
+         SettingKind::Integer},
+        {"nee",
+         [](RenderSettings& s, std::string_view v) {
+             return parse_enum(kNeeModes, "nee", v, s.nee);
+         },
+         SettingKind::Choice},
         {"importance_sampling",
          [](RenderSettings& s, std::string_view v) {
-             return parse_enum(kDirectionSamplings, "importance_sampling", v, s.importance_sampling);
-         }, SettingKind::Choice},
+             return parse_enum(kDirectionSamplings, "importance_sampling", v,
+                               s.importance_sampling);
+         },
+         SettingKind::Choice},
         {"russian_roulette",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("russian_roulette", v, s.russian_roulette);
-         }, SettingKind::Bool},
+         },
+         SettingKind::Bool},
         {"light_samples",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("light_samples", v, 1, 1 << 24, n);
              if (!e) s.light_samples = int(n);
              return e;
-         }, SettingKind::Integer},
+         },
+         SettingKind::Integer},
         {"light_stratify",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("light_stratify", v, s.light_stratify);
-         }, SettingKind::Bool},
+         },
+         SettingKind::Bool},
         {"mis_heuristic",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kHeuristics, "mis_heuristic", v, s.mis_heuristic);
-         }, SettingKind::Choice},
+         },
+         SettingKind::Choice},
         {"mis_power",
          [](RenderSettings& s, std::string_view v) {
              return parse_float("mis_power", v, 0.01f, 100.0f, s.mis_power);
-         }, SettingKind::Number},
+         },
+         SettingKind::Number},
         {"light_selection",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kLightSelections, "light_selection", v, s.light_selection);
-         }, SettingKind::Choice},
+         },
+         SettingKind::Choice},
         {"gamma",
          [](RenderSettings& s, std::string_view v) {
              return parse_float("gamma", v, 0.01f, 100.0f, s.gamma);
-         }, SettingKind::Number},
+         },
+         SettingKind::Number},
         {"seed",
          [](RenderSettings& s, std::string_view v) {
              long long n = 0;
              auto e = parse_int("seed", v, 0, (1ll << 53), n);
              if (!e) s.seed = uint64_t(n);
              return e;
-         }, SettingKind::Integer},
+         },
+         SettingKind::Integer},
         {"sampler",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kSamplers, "sampler", v, s.sampler);
-         }, SettingKind::Choice},
+         },
+         SettingKind::Choice},
         {"technique_aovs",
          [](RenderSettings& s, std::string_view v) {
              return parse_bool("technique_aovs", v, s.technique_aovs);
-         }, SettingKind::Bool},
+         },
+         SettingKind::Bool},
     };
     return table;
 }
@@ -192,7 +211,8 @@ size_t edit_distance(std::string_view a, std::string_view b) {
 
 }  // namespace
 
-std::optional<std::string> closest_name(std::string_view name, const std::vector<std::string>& names) {
+std::optional<std::string> closest_name(std::string_view name,
+                                        const std::vector<std::string>& names) {
     // A typo is a few edits away; a truncated or extended name shares a prefix of 3+ letters.
     std::optional<std::string> best;
     size_t best_d = std::max<size_t>(2, name.size() / 3) + 1;
@@ -237,7 +257,8 @@ std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
         const auto kind = setting_kind(key);
         if (!kind) {
             std::string msg = "unknown setting '" + key + "'";
-            if (auto near = closest_name(key, setting_keys())) msg += "; did you mean '" + *near + "'?";
+            if (auto near = closest_name(key, setting_keys()))
+                msg += "; did you mean '" + *near + "'?";
             errors.push_back({where, msg});
             continue;
         }
@@ -259,7 +280,8 @@ std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
         }
         if (!typed) {
             static const char* expected[] = {"a string", "an integer", "a number", "true or false"};
-            errors.push_back({where, "must be " + std::string(expected[int(*kind)]) + ", got " + value.dump()});
+            errors.push_back(
+                {where, "must be " + std::string(expected[int(*kind)]) + ", got " + value.dump()});
             continue;
         }
         if (auto e = apply_setting(scratch, key, text)) {
@@ -276,9 +298,12 @@ std::vector<SettingAssignment> settings_from_json(const nlohmann::json& object,
 std::string json_pointer_escape(std::string_view token) {
     std::string out;
     for (char c : token) {
-        if (c == '~') out += "~0";
-        else if (c == '/') out += "~1";
-        else out += c;
+        if (c == '~')
+            out += "~0";
+        else if (c == '/')
+            out += "~1";
+        else
+            out += c;
     }
     return out;
 }

@@ -56,6 +56,7 @@ nlohmann::json settings_to_json(const RenderSettings& settings);
 const std::vector<std::string>& setting_keys();
 
 /// The closest known name to `name` by edit distance, if it is close enough to be a typo.
-std::optional<std::string> closest_name(std::string_view name, const std::vector<std::string>& names);
+std::optional<std::string> closest_name(std::string_view name,
+                                        const std::vector<std::string>& names);
 
 }  // namespace mist

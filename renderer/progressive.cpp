@@ -14,7 +14,8 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
     const auto start = Clock::now();
     const bool timed = budget.seconds > 0;
     // spp == 0: no sample bound, only time (or one pass when there is no time budget either).
-    const uint32_t target = budget.spp > 0 ? budget.spp : (timed ? std::numeric_limits<uint32_t>::max() : 1u);
+    const uint32_t target =
+        budget.spp > 0 ? budget.spp : (timed ? std::numeric_limits<uint32_t>::max() : 1u);
     RenderResult result;
     result.spp_done = budget.first_spp;
     uint32_t rendered = 0;  // by this call
@@ -36,7 +37,8 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
             scratch = Film(film.width(), film.height(), film.has_technique_aovs());
             target_film = &scratch;
         }
-        const PassStats pass = render_pass(scene, settings, *target_film, result.spp_done, n, control);
+        const PassStats pass =
+            render_pass(scene, settings, *target_film, result.spp_done, n, control);
         result.stats.add(pass, film.width());
         if (pass.canceled) break;
         if (budget.whole_passes) film.merge(scratch);

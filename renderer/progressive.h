@@ -12,8 +12,8 @@ namespace mist {
 inline constexpr uint32_t kMaxPassSpp = 64;
 
 struct RenderBudget {
-    uint32_t spp = 1;      ///< samples per pixel to reach; 0 = no bound (time decides)
-    double seconds = 0;    ///< > 0: stop when this much wall time is spent
+    uint32_t spp = 1;    ///< samples per pixel to reach; 0 = no bound (time decides)
+    double seconds = 0;  ///< > 0: stop when this much wall time is spent
     /// Samples [0, first_spp) are already in the film (a resumed checkpoint); rendering goes on
     /// from sample index first_spp, so the result matches an uninterrupted render statistically.
     uint32_t first_spp = 0;

@@ -36,7 +36,8 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
     PassStats stats;
     TraceCounters counters;
     const IntegratorContext ctx{scene, settings, counters};
-    const int x1 = std::min(x0 + kTileSize, film.width()), y1 = std::min(y0 + kTileSize, film.height());
+    const int x1 = std::min(x0 + kTileSize, film.width()),
+              y1 = std::min(y0 + kTileSize, film.height());
     const bool aovs = film.has_technique_aovs();
     for (int y = y0; y < y1; ++y) {
         for (int x = x0; x < x1; ++x) {
@@ -77,22 +78,23 @@ PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film&
     const int tiles_y = (film.height() + kTileSize - 1) / kTileSize;
     PassStats total;
     std::mutex total_mutex;
-    tbb::parallel_for(tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
-        FtzDazScope ftz;
-        PassStats local;
-        for (int t = r.begin(); t != r.end(); ++t) {
-            if (control && control->cancel.load(std::memory_order_relaxed)) {
-                local.canceled = true;
-                break;
+    tbb::parallel_for(
+        tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
+            FtzDazScope ftz;
+            PassStats local;
+            for (int t = r.begin(); t != r.end(); ++t) {
+                if (control && control->cancel.load(std::memory_order_relaxed)) {
+                    local.canceled = true;
+                    break;
+                }
+                local.add(render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
+                                          (t / tiles_x) * kTileSize, first_sample, sample_count),
+                          film.width());
+                if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
             }
-            local.add(render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
-                                     (t / tiles_x) * kTileSize, first_sample, sample_count),
-                      film.width());
-            if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
-        }
-        std::lock_guard lock(total_mutex);  // once per task, not per sample
-        total.add(local, film.width());
-    });
+            std::lock_guard lock(total_mutex);  // once per task, not per sample
+            total.add(local, film.width());
+        });
     return total;
 }
 
@@ -102,13 +104,17 @@ PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& 
                       uint32_t first_sample, uint32_t sample_count, RenderControl* control) {
     switch (settings.integrator) {
         case IntegratorKind::Raytracer:
-            return render_tiles<raytracer_li>(scene, settings, film, first_sample, sample_count, control);
+            return render_tiles<raytracer_li>(scene, settings, film, first_sample, sample_count,
+                                              control);
         case IntegratorKind::AnalyticDirect:
-            return render_tiles<analytic_direct_li>(scene, settings, film, first_sample, sample_count, control);
+            return render_tiles<analytic_direct_li>(scene, settings, film, first_sample,
+                                                    sample_count, control);
         case IntegratorKind::Direct:
-            return render_tiles<direct_li>(scene, settings, film, first_sample, sample_count, control);
+            return render_tiles<direct_li>(scene, settings, film, first_sample, sample_count,
+                                           control);
         case IntegratorKind::PathTracer:
-            return render_tiles<path_tracer_li>(scene, settings, film, first_sample, sample_count, control);
+            return render_tiles<path_tracer_li>(scene, settings, film, first_sample, sample_count,
+                                                control);
     }
     return {};
 }

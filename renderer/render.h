@@ -55,6 +55,7 @@ inline constexpr int kTileSize = 16;
 /// tbb::task_arena to limit threads). On cancellation the film holds a partial pass; the
 /// returned stats say so.
 PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
-                      uint32_t first_sample, uint32_t sample_count, RenderControl* control = nullptr);
+                      uint32_t first_sample, uint32_t sample_count,
+                      RenderControl* control = nullptr);
 
 }  // namespace mist

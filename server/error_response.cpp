@@ -7,19 +7,22 @@ void send_json(httplib::Response& res, int status, const nlohmann::json& body) {
     res.set_content(body.dump() + "\n", "application/json");
 }
 
-void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message,
-                const std::string& path, const std::vector<Diagnostic>& details) {
+void send_error(httplib::Response& res, int status, const std::string& code,
+                const std::string& message, const std::string& path,
+                const std::vector<Diagnostic>& details) {
     nlohmann::json e = {{"code", code}, {"message", message}};
     if (!path.empty()) e["path"] = path;
     if (details.size() > 1) {
         nlohmann::json list = nlohmann::json::array();
-        for (const Diagnostic& d : details) list.push_back({{"path", d.location}, {"message", d.message}});
+        for (const Diagnostic& d : details)
+            list.push_back({{"path", d.location}, {"message", d.message}});
         e["details"] = list;
     }
     send_json(res, status, {{"error", e}});
 }
 
-void send_input_error(httplib::Response& res, const InputError& e, int status, const std::string& code) {
+void send_input_error(httplib::Response& res, const InputError& e, int status,
+                      const std::string& code) {
     const auto& ds = e.diagnostics();
     if (ds.empty()) return send_error(res, status, code, e.what());
     send_error(res, status, code, ds.front().message, ds.front().location, ds);

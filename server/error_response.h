@@ -13,8 +13,9 @@ namespace mist::server {
 void send_json(httplib::Response& res, int status, const nlohmann::json& body);
 
 /// `details` lists every located problem when there is more than one.
-void send_error(httplib::Response& res, int status, const std::string& code, const std::string& message,
-                const std::string& path = "", const std::vector<Diagnostic>& details = {});
+void send_error(httplib::Response& res, int status, const std::string& code,
+                const std::string& message, const std::string& path = "",
+                const std::vector<Diagnostic>& details = {});
 
 /// 422 for a submission whose scene or settings are invalid: the first problem as path and
 /// message, all of them as details.

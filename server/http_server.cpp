@@ -9,7 +9,9 @@
 namespace mist::server {
 namespace {
 
-bool starts_with(const std::string& s, const char* prefix) { return s.rfind(prefix, 0) == 0; }
+bool starts_with(const std::string& s, const char* prefix) {
+    return s.rfind(prefix, 0) == 0;
+}
 
 /// Compares in time independent of where the strings differ.
 bool constant_time_equal(const std::string& a, const std::string& b) {
@@ -21,19 +23,32 @@ bool constant_time_equal(const std::string& a, const std::string& b) {
 
 const char* default_code(int status) {
     switch (status) {
-        case 400: return "bad_request";
-        case 401: return "unauthorized";
-        case 404: return "not_found";
-        case 405: return "method_not_allowed";
-        case 411: return "length_required";
-        case 408: return "request_timeout";
-        case 413: return "payload_too_large";
-        case 414: return "uri_too_long";
-        case 415: return "unsupported_media_type";
-        case 416: return "range_not_satisfiable";
-        case 429: return "too_many_requests";
-        case 503: return "unavailable";
-        default: return status >= 500 ? "internal_error" : "error";
+        case 400:
+            return "bad_request";
+        case 401:
+            return "unauthorized";
+        case 404:
+            return "not_found";
+        case 405:
+            return "method_not_allowed";
+        case 411:
+            return "length_required";
+        case 408:
+            return "request_timeout";
+        case 413:
+            return "payload_too_large";
+        case 414:
+            return "uri_too_long";
+        case 415:
+            return "unsupported_media_type";
+        case 416:
+            return "range_not_satisfiable";
+        case 429:
+            return "too_many_requests";
+        case 503:
+            return "unavailable";
+        default:
+            return status >= 500 ? "internal_error" : "error";
     }
 }
 
@@ -44,13 +59,14 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
     const int threads = std::max(4, config.http_threads);
     m_http.new_task_queue = [threads] { return new httplib::ThreadPool(size_t(threads)); };
     m_http.set_payload_max_length(config.max_body_bytes);
-    m_http.set_read_timeout(10, 0);   // slow clients do not hold a thread for long
+    m_http.set_read_timeout(10, 0);  // slow clients do not hold a thread for long
     m_http.set_write_timeout(10, 0);
     m_http.set_keep_alive_max_count(100);
 
     m_http.set_pre_routing_handler([this](const httplib::Request& req, httplib::Response& res) {
         m_metrics.http_requests++;
-        const bool probe = req.path == "/healthz" || req.path == "/readyz" || req.path == "/metrics";
+        const bool probe =
+            req.path == "/healthz" || req.path == "/readyz" || req.path == "/metrics";
         if (m_shutting_down && !probe) {
             res.set_header("Retry-After", "5");
             send_error(res, 503, "shutting_down", "the server is shutting down");
@@ -58,9 +74,11 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
         }
         if (!m_config.token.empty() && starts_with(req.path, "/v1")) {
             const std::string auth = req.get_header_value("Authorization");
-            if (!starts_with(auth, "Bearer ") || !constant_time_equal(auth.substr(7), m_config.token)) {
+            if (!starts_with(auth, "Bearer ") ||
+                !constant_time_equal(auth.substr(7), m_config.token)) {
                 res.set_header("WWW-Authenticate", "Bearer");
-                send_error(res, 401, "unauthorized", auth.empty() ? "missing bearer token" : "wrong bearer token");
+                send_error(res, 401, "unauthorized",
+                           auth.empty() ? "missing bearer token" : "wrong bearer token");
                 return httplib::Server::HandlerResponse::Handled;
             }
         }
@@ -68,17 +86,20 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
         // body would be read whole into memory. Bodies must announce their length (411), except
         // that a body-less POST .../:cancel (what `curl -X POST` sends) is handled right here,
         // since httplib would otherwise wait for a body until the read timeout.
-        const bool may_have_body = req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
+        const bool may_have_body =
+            req.method == "POST" || req.method == "PUT" || req.method == "PATCH";
         if (may_have_body && !req.has_header("Content-Length")) {
             static const std::regex cancel_path(R"(/v1/(jobs|comparisons)/(\d{1,18}):cancel)");
             std::smatch m;
-            if (!req.has_header("Transfer-Encoding") && std::regex_match(req.path, m, cancel_path)) {
+            if (!req.has_header("Transfer-Encoding") &&
+                std::regex_match(req.path, m, cancel_path)) {
                 cancel_job(*this, std::stoll(m[2].str()), res,
                            m[1] == "jobs" ? kKindRender : kKindComparison);
                 return httplib::Server::HandlerResponse::Handled;
             }
             res.set_header("Connection", "close");
-            send_error(res, 411, "length_required", "send the request body with a Content-Length header");
+            send_error(res, 411, "length_required",
+                       "send the request body with a Content-Length header");
             return httplib::Server::HandlerResponse::Handled;
         }
         return httplib::Server::HandlerResponse::Unhandled;
@@ -87,22 +108,24 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
     // API's JSON shape too.
     m_http.set_error_handler([](const httplib::Request& req, httplib::Response& res) {
         if (!res.body.empty()) return;
-        std::string message = std::string("HTTP ") + std::to_string(res.status) + " (" + default_code(res.status) + ")";
+        std::string message = std::string("HTTP ") + std::to_string(res.status) + " (" +
+                              default_code(res.status) + ")";
         if (res.status == 404) message = "no route for " + req.method + " " + req.path;
         if (res.status == 413) message = "request body larger than this server accepts";
         send_error(res, res.status, default_code(res.status), message);
     });
-    m_http.set_exception_handler([](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
-        std::string what = "unknown error";
-        try {
-            if (ep) std::rethrow_exception(ep);
-        } catch (const std::exception& e) {
-            what = e.what();
-        } catch (...) {
-        }
-        spdlog::error("{} {}: {}", req.method, req.path, what);
-        send_error(res, 500, "internal_error", "internal error: " + what);
-    });
+    m_http.set_exception_handler(
+        [](const httplib::Request& req, httplib::Response& res, std::exception_ptr ep) {
+            std::string what = "unknown error";
+            try {
+                if (ep) std::rethrow_exception(ep);
+            } catch (const std::exception& e) {
+                what = e.what();
+            } catch (...) {
+            }
+            spdlog::error("{} {}: {}", req.method, req.path, what);
+            send_error(res, 500, "internal_error", "internal error: " + what);
+        });
     m_http.set_logger([](const httplib::Request& req, const httplib::Response& res) {
         spdlog::info("{} {} {} {}", req.remote_addr, req.method, req.path, res.status);
     });
@@ -119,10 +142,13 @@ int HttpServer::bind() {
         port = -1;
     }
     if (port <= 0)
-        throw std::runtime_error("cannot listen on " + m_config.host + ":" + std::to_string(m_config.port));
+        throw std::runtime_error("cannot listen on " + m_config.host + ":" +
+                                 std::to_string(m_config.port));
     return port;
 }
 
-void HttpServer::serve() { m_http.listen_after_bind(); }
+void HttpServer::serve() {
+    m_http.listen_after_bind();
+}
 
 }  // namespace mist::server

@@ -13,7 +13,7 @@
 namespace mist::server {
 
 class HttpServer {
-public:
+  public:
     HttpServer(const ServerConfig& config, JobService& jobs, Metrics& metrics);
 
     /// Binds; returns the port (useful with port 0). Throws std::runtime_error on failure.
@@ -31,7 +31,7 @@ public:
     bool shutting_down() const { return m_shutting_down; }
     std::atomic<int>& event_streams() { return m_event_streams; }
 
-private:
+  private:
     const ServerConfig& m_config;
     JobService& m_jobs;
     Metrics& m_metrics;

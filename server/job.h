@@ -28,14 +28,14 @@ struct JobRecord {
     int priority = 0;
     nlohmann::json spec;  ///< JobRequest / ComparisonJobRequest ::to_spec()
     std::string idempotency_key;
-    std::string body_hash;       ///< of the request body, for Idempotency-Key replays
-    double created_at = 0;       ///< Unix seconds
+    std::string body_hash;  ///< of the request body, for Idempotency-Key replays
+    double created_at = 0;  ///< Unix seconds
     double started_at = 0;
     double finished_at = 0;
-    int attempts = 0;            ///< times a worker started it
-    int64_t spp_done = 0;        ///< comparisons: progress units (see comparison_progress_total)
+    int attempts = 0;      ///< times a worker started it
+    int64_t spp_done = 0;  ///< comparisons: progress units (see comparison_progress_total)
     int64_t spp_total = 0;
-    nlohmann::json stats;        ///< null until finished
+    nlohmann::json stats;  ///< null until finished
     std::string error_code;
     std::string error_message;
 };

@@ -11,7 +11,7 @@
 namespace mist::server {
 
 class JobQueue {
-public:
+  public:
     virtual ~JobQueue() = default;
     /// Returns false when the queue is full (the caller answers 429).
     virtual bool push(int64_t id, int priority) = 0;
@@ -26,7 +26,7 @@ public:
 };
 
 class InMemoryJobQueue final : public JobQueue {
-public:
+  public:
     explicit InMemoryJobQueue(size_t capacity) : m_capacity(capacity) {}
 
     bool push(int64_t id, int priority) override {
@@ -74,7 +74,7 @@ public:
         m_ready.notify_all();
     }
 
-private:
+  private:
     std::mutex m_mutex;
     std::condition_variable m_ready;
     std::set<std::pair<int, int64_t>> m_items;  ///< (-priority, id): highest priority, oldest first

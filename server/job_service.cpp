@@ -43,7 +43,8 @@ std::vector<int64_t> comparison_stage_units(const ComparisonJobRequest& req) {
 }  // namespace
 
 double unix_now() {
-    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count();
+    return std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch())
+        .count();
 }
 
 JobService::JobService(const ServerConfig& config, Metrics& metrics)
@@ -52,7 +53,9 @@ JobService::JobService(const ServerConfig& config, Metrics& metrics)
     m_store = open_sqlite_job_store((m_config.data_dir / "jobs.sqlite").string());
 }
 
-JobService::~JobService() { stop(); }
+JobService::~JobService() {
+    stop();
+}
 
 void JobService::start() {
     // Recovery: a job that was running when the server died runs again, from its last
@@ -187,7 +190,9 @@ size_t JobService::running_jobs() {
     return m_live.size();
 }
 
-bool JobService::ready() { return !m_stopping && m_workers_running.load() > 0 && m_store->writable(); }
+bool JobService::ready() {
+    return !m_stopping && m_workers_running.load() > 0 && m_store->writable();
+}
 
 std::filesystem::path JobService::job_dir(int64_t id) const {
     return m_config.data_dir / "jobs" / std::to_string(id);
@@ -231,17 +236,21 @@ JobService::Outcome JobService::remove(int64_t id) {
     return Outcome::Ok;
 }
 
-void JobService::finish(JobRecord& job, JobStatus status, const std::string& code, const std::string& message) {
+void JobService::finish(JobRecord& job, JobStatus status, const std::string& code,
+                        const std::string& message) {
     job.status = status;
     job.finished_at = unix_now();
     job.error_code = code;
     job.error_message = message;
     // Counters first: a client that sees the final status then reads /metrics finds it counted.
     m_metrics.jobs_finished[size_t(status)]++;
-    if (job.started_at > 0) m_metrics.job_duration_seconds.observe(job.finished_at - job.started_at);
+    if (job.started_at > 0)
+        m_metrics.job_duration_seconds.observe(job.finished_at - job.started_at);
     m_store->update(job);
-    if (status == JobStatus::Succeeded) spdlog::info("job {}: succeeded ({} spp)", job.id, job.spp_done);
-    else spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
+    if (status == JobStatus::Succeeded)
+        spdlog::info("job {}: succeeded ({} spp)", job.id, job.spp_done);
+    else
+        spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
 }
 
 void JobService::worker_loop() {
@@ -303,33 +312,36 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
         // after a shutdown or a crash the job resumes from its last one.
         budget.whole_passes = true;
         const std::filesystem::path checkpoint = dir / "checkpoint.film";
-        if (auto resumed = load_film(checkpoint, film.width(), film.height(), film.has_technique_aovs());
+        if (auto resumed =
+                load_film(checkpoint, film.width(), film.height(), film.has_technique_aovs());
             resumed && resumed->spp_done < budget.spp) {
             film = std::move(resumed->film);
             budget.first_spp = resumed->spp_done;
             live->spp_done = budget.first_spp;
             spdlog::info("job {}: resuming from a checkpoint at {} spp", job.id, budget.first_spp);
         }
-        const int threads = m_config.render_threads > 0 ? m_config.render_threads : tbb::this_task_arena::max_concurrency();
+        const int threads = m_config.render_threads > 0 ? m_config.render_threads
+                                                        : tbb::this_task_arena::max_concurrency();
         tbb::task_arena arena(threads);
         auto last_preview = std::chrono::steady_clock::now();
         auto last_checkpoint = last_preview;
         RenderResult result;
         arena.execute([&] {
-            result = render_progressive(*scene, req.settings, film, budget, &live->control,
-                                        [&](uint32_t done, const RenderResult&) {
-                                            live->spp_done = done;
-                                            if (done >= budget.spp) return;
-                                            const auto now = std::chrono::steady_clock::now();
-                                            if (now - last_preview > std::chrono::milliseconds(500)) {
-                                                write_image_atomically(dir / "preview.png", film, req.settings.gamma);
-                                                last_preview = now;
-                                            }
-                                            if (now - last_checkpoint > std::chrono::seconds(10)) {
-                                                save_film(checkpoint, film, done);
-                                                last_checkpoint = now;
-                                            }
-                                        });
+            result = render_progressive(
+                *scene, req.settings, film, budget, &live->control,
+                [&](uint32_t done, const RenderResult&) {
+                    live->spp_done = done;
+                    if (done >= budget.spp) return;
+                    const auto now = std::chrono::steady_clock::now();
+                    if (now - last_preview > std::chrono::milliseconds(500)) {
+                        write_image_atomically(dir / "preview.png", film, req.settings.gamma);
+                        last_preview = now;
+                    }
+                    if (now - last_checkpoint > std::chrono::seconds(10)) {
+                        save_film(checkpoint, film, done);
+                        last_checkpoint = now;
+                    }
+                });
         });
         m_metrics.samples += result.stats.samples;
         m_metrics.rays += result.stats.rays;
@@ -348,16 +360,17 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
             save_film(checkpoint, film, result.spp_done);
             job.status = JobStatus::Queued;
             m_store->update(job);
-            spdlog::info("job {}: interrupted by shutdown at {} spp; checkpointed, stays queued", job.id,
-                         result.spp_done);
+            spdlog::info("job {}: interrupted by shutdown at {} spp; checkpointed, stays queued",
+                         job.id, result.spp_done);
             return;
         }
         std::filesystem::remove(checkpoint, ec);
         job.stats = render_stats_json(result, film);
         if (result.spp_done < budget.spp) {
             return finish(job, JobStatus::Failed, "time_limit",
-                          "stopped at " + std::to_string(result.spp_done) + " of " + std::to_string(budget.spp) +
-                              " spp: the job time limit is " + std::to_string(int(m_config.job_time_limit_seconds)) + " s");
+                          "stopped at " + std::to_string(result.spp_done) + " of " +
+                              std::to_string(budget.spp) + " spp: the job time limit is " +
+                              std::to_string(int(m_config.job_time_limit_seconds)) + " s");
         }
         if (req.write_exr) write_image_atomically(dir / "image.exr", film, req.settings.gamma);
         if (req.write_png) write_image_atomically(dir / "image.png", film, req.settings.gamma);

@@ -26,11 +26,12 @@ struct QueueFull : std::runtime_error {
 };
 /// An Idempotency-Key was reused with a different body: answer 422.
 struct IdempotencyConflict : std::runtime_error {
-    IdempotencyConflict() : std::runtime_error("Idempotency-Key was already used with a different request body") {}
+    IdempotencyConflict()
+        : std::runtime_error("Idempotency-Key was already used with a different request body") {}
 };
 
 class JobService {
-public:
+  public:
     JobService(const ServerConfig& config, Metrics& metrics);
     ~JobService();
 
@@ -45,7 +46,8 @@ public:
         bool existed = false;  ///< an Idempotency-Key replay
     };
     /// Validates and stores a job. Throws InputError (422), QueueFull, IdempotencyConflict.
-    Submitted submit(const nlohmann::json& body, const std::string& body_text, const std::string& idempotency_key);
+    Submitted submit(const nlohmann::json& body, const std::string& body_text,
+                     const std::string& idempotency_key);
     /// The same for a comparison (api/comparison_request.h); it runs on the same queue.
     Submitted submit_comparison(const nlohmann::json& body, const std::string& body_text,
                                 const std::string& idempotency_key);
@@ -67,7 +69,7 @@ public:
     bool ready();
     const ServerConfig& config() const { return m_config; }
 
-private:
+  private:
     struct LiveJob {
         RenderControl control;
         std::atomic<int64_t> spp_done{0};
@@ -80,7 +82,8 @@ private:
     void run_job(JobRecord job, const std::shared_ptr<LiveJob>& live);
     void run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob>& live);
     /// Records the final status. Takes no lock of its own (callers may hold m_state_mutex).
-    void finish(JobRecord& job, JobStatus status, const std::string& code, const std::string& message);
+    void finish(JobRecord& job, JobStatus status, const std::string& code,
+                const std::string& message);
 
     ServerConfig m_config;
     Metrics& m_metrics;

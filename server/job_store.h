@@ -18,7 +18,7 @@ struct JobListQuery {
 };
 
 class JobStore {
-public:
+  public:
     virtual ~JobStore() = default;
 
     /// Inserts `job` (its id is assigned, never reused) and returns it, durably on disk.

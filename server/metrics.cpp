@@ -23,7 +23,9 @@ void header(std::string& out, const char* name, const char* type, const char* he
     out += '\n';
 }
 
-void sample(std::string& out, const std::string& name, uint64_t v) { out += name + " " + std::to_string(v) + "\n"; }
+void sample(std::string& out, const std::string& name, uint64_t v) {
+    out += name + " " + std::to_string(v) + "\n";
+}
 
 }  // namespace
 
@@ -42,7 +44,8 @@ void Histogram::write(std::string& out, const std::string& name, const std::stri
     uint64_t cumulative = 0;
     for (size_t i = 0; i < m_bounds.size(); ++i) {
         cumulative += m_counts[i];
-        out += name + "_bucket{le=\"" + number(m_bounds[i]) + "\"} " + std::to_string(cumulative) + "\n";
+        out += name + "_bucket{le=\"" + number(m_bounds[i]) + "\"} " + std::to_string(cumulative) +
+               "\n";
     }
     cumulative += m_counts.back();
     out += name + "_bucket{le=\"+Inf\"} " + std::to_string(cumulative) + "\n";
@@ -66,13 +69,16 @@ std::string Metrics::render(size_t queue_depth, size_t running_jobs, size_t sse_
     sample(out, "mist_running_jobs", running_jobs);
     header(out, "mist_event_streams", "gauge", "Open Server-Sent Events streams.");
     sample(out, "mist_event_streams", sse_streams);
-    queue_wait_seconds.write(out, "mist_job_queue_wait_seconds", "Time from submission to the start of rendering.");
-    job_duration_seconds.write(out, "mist_job_duration_seconds", "Time from the start of rendering to the end.");
+    queue_wait_seconds.write(out, "mist_job_queue_wait_seconds",
+                             "Time from submission to the start of rendering.");
+    job_duration_seconds.write(out, "mist_job_duration_seconds",
+                               "Time from the start of rendering to the end.");
     header(out, "mist_samples_total", "counter", "Camera samples rendered.");
     sample(out, "mist_samples_total", samples.load());
     header(out, "mist_rays_total", "counter", "Rays traced (camera, bounce and shadow).");
     sample(out, "mist_rays_total", rays.load());
-    header(out, "mist_invalid_samples_total", "counter", "Samples dropped for not being finite and non-negative, by kind.");
+    header(out, "mist_invalid_samples_total", "counter",
+           "Samples dropped for not being finite and non-negative, by kind.");
     sample(out, "mist_invalid_samples_total{kind=\"nan\"}", invalid_nan.load());
     sample(out, "mist_invalid_samples_total{kind=\"inf\"}", invalid_inf.load());
     sample(out, "mist_invalid_samples_total{kind=\"negative\"}", invalid_negative.load());

@@ -13,13 +13,14 @@
 namespace mist::server {
 
 class Histogram {
-public:
-    explicit Histogram(std::vector<double> bounds) : m_bounds(std::move(bounds)), m_counts(m_bounds.size() + 1) {}
+  public:
+    explicit Histogram(std::vector<double> bounds)
+        : m_bounds(std::move(bounds)), m_counts(m_bounds.size() + 1) {}
     void observe(double v);
     /// Appends `name`_bucket/_sum/_count lines.
     void write(std::string& out, const std::string& name, const std::string& help) const;
 
-private:
+  private:
     std::vector<double> m_bounds;
     mutable std::mutex m_mutex;
     std::vector<uint64_t> m_counts;
@@ -29,7 +30,8 @@ private:
 
 struct Metrics {
     std::atomic<uint64_t> jobs_submitted{0};
-    std::array<std::atomic<uint64_t>, 5> jobs_finished{};  ///< by JobStatus (only finished ones used)
+    std::array<std::atomic<uint64_t>, 5>
+        jobs_finished{};  ///< by JobStatus (only finished ones used)
     std::atomic<uint64_t> samples{0};
     std::atomic<uint64_t> rays{0};
     std::atomic<uint64_t> invalid_nan{0}, invalid_inf{0}, invalid_negative{0};

@@ -12,7 +12,7 @@
 namespace mist::server {
 
 class SceneCache {
-public:
+  public:
     explicit SceneCache(size_t capacity) : m_capacity(capacity) {}
 
     /// FNV-1a 64 of the canonical scene text (nlohmann dumps object keys sorted).
@@ -39,7 +39,7 @@ public:
         return scene;
     }
 
-private:
+  private:
     struct Entry {
         uint64_t key;
         std::shared_ptr<const Scene> scene;

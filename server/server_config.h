@@ -9,13 +9,14 @@ namespace mist::server {
 
 struct ServerConfig {
     std::string host = "127.0.0.1";
-    int port = 8080;                       ///< 0 = any free port (printed at start-up)
+    int port = 8080;  ///< 0 = any free port (printed at start-up)
     std::filesystem::path data_dir = "var";
-    std::filesystem::path scenes_dir = "scenes";  ///< where OBJ references in submitted scenes resolve
-    int workers = 1;                       ///< jobs rendered at once
-    int render_threads = 0;                ///< per job; 0 = all cores
+    std::filesystem::path scenes_dir =
+        "scenes";            ///< where OBJ references in submitted scenes resolve
+    int workers = 1;         ///< jobs rendered at once
+    int render_threads = 0;  ///< per job; 0 = all cores
     size_t max_queue = 1000;
-    std::string token;                     ///< empty = no authentication
+    std::string token;  ///< empty = no authentication
     size_t max_body_bytes = 64u << 20;
     int http_threads = 16;
     int max_event_streams = 8;

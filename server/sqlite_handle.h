@@ -8,7 +8,7 @@
 namespace mist::server {
 
 class SqliteStatement {
-public:
+  public:
     SqliteStatement(sqlite3* db, const char* sql) : m_db(db) {
         if (sqlite3_prepare_v2(db, sql, -1, &m_stmt, nullptr) != SQLITE_OK)
             throw std::runtime_error(std::string("sqlite prepare: ") + sqlite3_errmsg(db));
@@ -35,12 +35,15 @@ public:
     double column_double(int i) { return sqlite3_column_double(m_stmt, i); }
     std::string column_text(int i) {
         const auto* t = sqlite3_column_text(m_stmt, i);
-        return t ? std::string(reinterpret_cast<const char*>(t), size_t(sqlite3_column_bytes(m_stmt, i))) : std::string();
+        return t ? std::string(reinterpret_cast<const char*>(t),
+                               size_t(sqlite3_column_bytes(m_stmt, i)))
+                 : std::string();
     }
 
-private:
+  private:
     SqliteStatement& check(int rc) {
-        if (rc != SQLITE_OK) throw std::runtime_error(std::string("sqlite bind: ") + sqlite3_errmsg(m_db));
+        if (rc != SQLITE_OK)
+            throw std::runtime_error(std::string("sqlite bind: ") + sqlite3_errmsg(m_db));
         return *this;
     }
     sqlite3* m_db;

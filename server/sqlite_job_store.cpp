@@ -37,9 +37,10 @@ JobRecord read_row(SqliteStatement& st) {
 }
 
 class SqliteJobStore final : public JobStore {
-public:
+  public:
     explicit SqliteJobStore(const std::string& path) {
-        if (sqlite3_open_v2(path.c_str(), &m_db, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
+        if (sqlite3_open_v2(path.c_str(), &m_db,
+                            SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_FULLMUTEX,
                             nullptr) != SQLITE_OK) {
             const std::string msg = m_db ? sqlite3_errmsg(m_db) : "out of memory";
             sqlite3_close(m_db);
@@ -74,7 +75,9 @@ public:
         std::lock_guard lock(m_mutex);
         existed = false;
         if (!job.idempotency_key.empty()) {
-            SqliteStatement q(m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?").c_str());
+            SqliteStatement q(
+                m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?")
+                          .c_str());
             q.bind(1, job.idempotency_key);
             if (q.step()) {
                 existed = true;
@@ -85,11 +88,18 @@ public:
                            "INSERT INTO jobs (name, status, priority, spec, idempotency_key, "
                            "body_hash, created_at,"
                            " spp_total, kind) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?)");
-        st.bind(1, job.name).bind(2, std::string(to_string(job.status))).bind(3, int64_t(job.priority));
-        st.bind(4, job.spec.dump()).bind(6, job.body_hash).bind(7, job.created_at).bind(8, job.spp_total);
+        st.bind(1, job.name)
+            .bind(2, std::string(to_string(job.status)))
+            .bind(3, int64_t(job.priority));
+        st.bind(4, job.spec.dump())
+            .bind(6, job.body_hash)
+            .bind(7, job.created_at)
+            .bind(8, job.spp_total);
         st.bind(9, job.kind);
-        if (job.idempotency_key.empty()) st.bind_null(5);
-        else st.bind(5, job.idempotency_key);
+        if (job.idempotency_key.empty())
+            st.bind_null(5);
+        else
+            st.bind(5, job.idempotency_key);
         st.step();
         job.id = sqlite3_last_insert_rowid(m_db);
         return job;
@@ -97,7 +107,8 @@ public:
 
     std::optional<JobRecord> get(int64_t id) override {
         std::lock_guard lock(m_mutex);
-        SqliteStatement q(m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
+        SqliteStatement q(m_db,
+                          (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
         q.bind(1, id);
         if (!q.step()) return std::nullopt;
         return read_row(q);
@@ -105,7 +116,9 @@ public:
 
     std::optional<JobRecord> find_by_idempotency_key(const std::string& key) override {
         std::lock_guard lock(m_mutex);
-        SqliteStatement q(m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?").c_str());
+        SqliteStatement q(
+            m_db,
+            (std::string("SELECT ") + kColumns + " FROM jobs WHERE idempotency_key = ?").c_str());
         q.bind(1, key);
         if (!q.step()) return std::nullopt;
         return read_row(q);
@@ -130,9 +143,11 @@ public:
 
     void update(const JobRecord& j) override {
         std::lock_guard lock(m_mutex);
-        SqliteStatement st(m_db,
-                           "UPDATE jobs SET status = ?, started_at = ?, finished_at = ?, attempts = ?,"
-                           " spp_done = ?, spp_total = ?, stats = ?, error_code = ?, error_message = ? WHERE id = ?");
+        SqliteStatement st(
+            m_db,
+            "UPDATE jobs SET status = ?, started_at = ?, finished_at = ?, attempts = ?,"
+            " spp_done = ?, spp_total = ?, stats = ?, error_code = ?, error_message = ? WHERE id = "
+            "?");
         st.bind(1, std::string(to_string(j.status))).bind(2, j.started_at).bind(3, j.finished_at);
         st.bind(4, int64_t(j.attempts)).bind(5, j.spp_done).bind(6, j.spp_total);
         st.bind(7, j.stats.is_null() ? std::string() : j.stats.dump());
@@ -151,7 +166,8 @@ public:
     std::vector<JobRecord> unfinished() override {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db, (std::string("SELECT ") + kColumns +
-                                 " FROM jobs WHERE status IN ('queued', 'running') ORDER BY id").c_str());
+                                 " FROM jobs WHERE status IN ('queued', 'running') ORDER BY id")
+                                    .c_str());
         std::vector<JobRecord> out;
         while (q.step()) out.push_back(read_row(q));
         return out;
@@ -160,7 +176,8 @@ public:
     bool writable() override {
         std::lock_guard lock(m_mutex);
         try {
-            sqlite_exec(m_db, "BEGIN IMMEDIATE; DELETE FROM probe; INSERT INTO probe VALUES (1); COMMIT");
+            sqlite_exec(m_db,
+                        "BEGIN IMMEDIATE; DELETE FROM probe; INSERT INTO probe VALUES (1); COMMIT");
             return true;
         } catch (const std::exception&) {
             sqlite3_exec(m_db, "ROLLBACK", nullptr, nullptr, nullptr);
@@ -168,18 +185,18 @@ public:
         }
     }
 
-private:
-  /// The kind column came with comparisons; it is added to new and older databases alike
-  /// (the jobs of an older one are all renders).
-  void migrate() {
-      bool has_kind = false;
-      {
-          SqliteStatement q(m_db, "PRAGMA table_info(jobs)");
-          while (q.step()) has_kind = has_kind || q.column_text(1) == "kind";
-      }
-      if (!has_kind)
-          sqlite_exec(m_db, "ALTER TABLE jobs ADD COLUMN kind TEXT NOT NULL DEFAULT 'render'");
-  }
+  private:
+    /// The kind column came with comparisons; it is added to new and older databases alike
+    /// (the jobs of an older one are all renders).
+    void migrate() {
+        bool has_kind = false;
+        {
+            SqliteStatement q(m_db, "PRAGMA table_info(jobs)");
+            while (q.step()) has_kind = has_kind || q.column_text(1) == "kind";
+        }
+        if (!has_kind)
+            sqlite_exec(m_db, "ALTER TABLE jobs ADD COLUMN kind TEXT NOT NULL DEFAULT 'render'");
+    }
 
     std::mutex m_mutex;
     sqlite3* m_db = nullptr;

@@ -23,7 +23,7 @@ struct InvalidSampleCounts {
 };
 
 class Film {
-public:
+  public:
     Film() = default;
     Film(int width, int height, bool technique_aovs);
 
@@ -47,7 +47,7 @@ public:
     /// 2011's relMSE denominator, with the eps of the comparison reports).
     double mean_relative_variance() const;
 
-private:
+  private:
     size_t index(int x, int y) const { return size_t(y) * size_t(m_width) + size_t(x); }
 
     int m_width = 0, m_height = 0;

@@ -59,20 +59,24 @@ std::optional<FilmCheckpoint> load_film(const std::filesystem::path& path, int w
     if (!f) return std::nullopt;
     Header h{};
     if (!f.read(reinterpret_cast<char*>(&h), sizeof h)) return std::nullopt;
-    if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0 || h.version != kVersion || h.width != width ||
-        h.height != height || h.aovs != (technique_aovs ? 1u : 0u))
+    if (std::memcmp(h.magic, kMagic, sizeof kMagic) != 0 || h.version != kVersion ||
+        h.width != width || h.height != height || h.aovs != (technique_aovs ? 1u : 0u))
         return std::nullopt;
     FilmCheckpoint c{Film(width, height, technique_aovs), h.spp_done};
     const auto read_plane = [&](auto pixel) {
         for (int y = 0; y < height; ++y)
             for (int x = 0; x < width; ++x)
-                if (!f.read(reinterpret_cast<char*>(&pixel(x, y)), sizeof(PixelStats))) return false;
+                if (!f.read(reinterpret_cast<char*>(&pixel(x, y)), sizeof(PixelStats)))
+                    return false;
         return true;
     };
-    if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.pixel(x, y); })) return std::nullopt;
+    if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.pixel(x, y); }))
+        return std::nullopt;
     if (technique_aovs) {
-        if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.nee(x, y); })) return std::nullopt;
-        if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.bsdf(x, y); })) return std::nullopt;
+        if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.nee(x, y); }))
+            return std::nullopt;
+        if (!read_plane([&](int x, int y) -> PixelStats& { return c.film.bsdf(x, y); }))
+            return std::nullopt;
     }
     // Every pixel of a completed pass has the same count, so the counts must agree with spp_done
     // (up to dropped invalid samples, which only lower them).

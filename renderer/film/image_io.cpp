@@ -13,17 +13,22 @@ std::string lower_extension(const std::filesystem::path& path) {
     return ext;
 }
 
-void write_pixels(const std::filesystem::path& path, const OIIO::ImageSpec& spec, const void* data) {
+void write_pixels(const std::filesystem::path& path, const OIIO::ImageSpec& spec,
+                  const void* data) {
     auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw std::runtime_error(path.string() + ": cannot create image writer: " + OIIO::geterror());
+    if (!out)
+        throw std::runtime_error(path.string() +
+                                 ": cannot create image writer: " + OIIO::geterror());
     if (!out->open(path.string(), spec) || !out->write_image(spec.format, data) || !out->close())
         throw std::runtime_error(path.string() + ": cannot write image: " + out->geterror());
 }
 
 void write_exr(const std::filesystem::path& path, const Film& film) {
-    std::vector<std::string> names = {"R", "G", "B", "variance.R", "variance.G", "variance.B", "samples"};
+    std::vector<std::string> names = {"R",          "G",          "B",      "variance.R",
+                                      "variance.G", "variance.B", "samples"};
     if (film.has_technique_aovs()) {
-        for (const char* n : {"nee.R", "nee.G", "nee.B", "bsdf.R", "bsdf.G", "bsdf.B"}) names.push_back(n);
+        for (const char* n : {"nee.R", "nee.G", "nee.B", "bsdf.R", "bsdf.G", "bsdf.B"})
+            names.push_back(n);
     }
     const int nc = int(names.size());
     OIIO::ImageSpec spec(film.width(), film.height(), nc, OIIO::TypeDesc::FLOAT);
@@ -55,7 +60,8 @@ void write_png(const std::filesystem::path& path, const Film& film, float gamma)
     for (int y = 0; y < film.height(); ++y)
         for (int x = 0; x < film.width(); ++x)
             for (int c = 0; c < 3; ++c)
-                data[(size_t(y) * film.width() + x) * 3 + c] = to_8bit(film.pixel(x, y).mean[c], gamma);
+                data[(size_t(y) * film.width() + x) * 3 + c] =
+                    to_8bit(film.pixel(x, y).mean[c], gamma);
     write_pixels(path, spec, data.data());
 }
 
@@ -65,7 +71,8 @@ void write_image(const std::filesystem::path& path, const Film& film, float gamm
     const std::string ext = lower_extension(path);
     if (ext == ".exr") return write_exr(path, film);
     if (ext == ".png") return write_png(path, film, gamma);
-    throw std::runtime_error(path.string() + ": unsupported image format '" + ext + "' (use .exr or .png)");
+    throw std::runtime_error(path.string() + ": unsupported image format '" + ext +
+                             "' (use .exr or .png)");
 }
 
 int ImageData::channel_index(const std::string& name) const {

@@ -39,4 +39,3 @@ struct ImageData {
 ImageData read_image(const std::filesystem::path& path);
 
 }  // namespace mist
-

@@ -41,7 +41,9 @@ struct PixelStats {
     /// Unbiased sample variance of one sample (0 with fewer than two samples).
     Rgb sample_variance() const { return count > 1 ? m2 / float(count - 1) : Rgb{}; }
     /// Variance of the pixel estimate (the mean): sample variance / n.
-    Rgb variance_of_mean() const { return count > 1 ? m2 / (float(count) * float(count - 1)) : Rgb{}; }
+    Rgb variance_of_mean() const {
+        return count > 1 ? m2 / (float(count) * float(count - 1)) : Rgb{};
+    }
 };
 static_assert(sizeof(PixelStats) == 28);
 

@@ -31,7 +31,8 @@ inline Vec3f polygon_irradiance_vector(const QuadLight& q, Vec3f r) {
     return phi * 0.5f;
 }
 
-inline RadianceSample analytic_direct_li(const IntegratorContext& ctx, Ray ray, Sampler& /*sampler*/) {
+inline RadianceSample analytic_direct_li(const IntegratorContext& ctx, Ray ray,
+                                         Sampler& /*sampler*/) {
     RadianceSample out;
     SurfaceHit hit;
     if (!ctx.scene.intersect(ray, hit, ctx.counters, true)) return out;

@@ -59,7 +59,7 @@ inline Rgb surface_emission(const Scene& scene, const SurfaceHit& hit, Vec3f w) 
 }
 
 struct DirectionSample {
-    Vec3f wi;  ///< local
+    Vec3f wi;    ///< local
     Rgb weight;  ///< eval / pdf
     float pdf = 0;
 };
@@ -67,9 +67,12 @@ struct DirectionSample {
 /// Solid-angle pdf of the bounce-direction technique `s` for local `wi`.
 inline float direction_pdf(DirectionSampling s, const Material& m, Vec3f wo, Vec3f wi) {
     switch (s) {
-        case DirectionSampling::Hemisphere: return uniform_hemisphere_pdf(wi.z);
-        case DirectionSampling::Cosine: return cosine_hemisphere_pdf(wi.z);
-        case DirectionSampling::Brdf: return m.pdf(wo, wi);
+        case DirectionSampling::Hemisphere:
+            return uniform_hemisphere_pdf(wi.z);
+        case DirectionSampling::Cosine:
+            return cosine_hemisphere_pdf(wi.z);
+        case DirectionSampling::Brdf:
+            return m.pdf(wo, wi);
     }
     return 0.0f;
 }
@@ -99,8 +102,9 @@ inline DirectionSample sample_direction(DirectionSampling s, const Material& m, 
 }
 
 inline float mis_weight(const RenderSettings& s, float pdf_this, float pdf_other) {
-    return s.mis_heuristic == MisHeuristic::Balance ? balance_heuristic(pdf_this, pdf_other)
-                                                     : power_heuristic(pdf_this, pdf_other, s.mis_power);
+    return s.mis_heuristic == MisHeuristic::Balance
+               ? balance_heuristic(pdf_this, pdf_other)
+               : power_heuristic(pdf_this, pdf_other, s.mis_power);
 }
 
 }  // namespace mist

@@ -22,7 +22,8 @@ inline Rgb light_sample_contribution(const IntegratorContext& ctx, const Shading
     if (!is_valid_ray(shadow) || ctx.scene.occluded(shadow, ctx.counters)) return {};
     float w = 1.0f;
     if (apply_mis && !ls.is_delta) {
-        const float pdf_bsdf = direction_pdf(ctx.settings.importance_sampling, *sp.material, sp.wo, wi);
+        const float pdf_bsdf =
+            direction_pdf(ctx.settings.importance_sampling, *sp.material, sp.wo, wi);
         w = mis_weight(ctx.settings, weight_pdf, pdf_bsdf);
     }
     return f * ls.radiance * (w / pdf);
@@ -30,7 +31,8 @@ inline Rgb light_sample_contribution(const IntegratorContext& ctx, const Shading
 
 /// The course's direct lighting (hw2): every light, `light_samples` samples each (stratified
 /// on a grid when light_stratify is on), delta lights once.
-inline Rgb direct_light_all_lights(const IntegratorContext& ctx, const ShadingPoint& sp, Sampler& sampler) {
+inline Rgb direct_light_all_lights(const IntegratorContext& ctx, const ShadingPoint& sp,
+                                   Sampler& sampler) {
     Rgb sum;
     const int n = ctx.settings.light_samples;
     for (const Light& light : ctx.scene.lights) {
@@ -78,7 +80,8 @@ inline Rgb direct_light_one_light(const IntegratorContext& ctx, const ShadingPoi
 inline Rgb direct_light_delta_only(const IntegratorContext& ctx, const ShadingPoint& sp) {
     Rgb sum;
     for (uint32_t l : ctx.scene.delta_lights)
-        sum += light_sample_contribution(ctx, sp, ctx.scene.lights[l].sample(sp.p, {}), 1.0f, 1.0f, false);
+        sum += light_sample_contribution(ctx, sp, ctx.scene.lights[l].sample(sp.p, {}), 1.0f, 1.0f,
+                                         false);
     return sum;
 }
 

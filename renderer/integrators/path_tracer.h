@@ -25,8 +25,8 @@ inline RadianceSample path_tracer_li(const IntegratorContext& ctx, Ray ray, Samp
 
     RadianceSample out;
     Rgb beta{1, 1, 1};
-    float prev_pdf = 0;   // solid-angle pdf of the direction that led here
-    Vec3f prev_p;         // the vertex it left from
+    float prev_pdf = 0;  // solid-angle pdf of the direction that led here
+    Vec3f prev_p;        // the vertex it left from
     for (int depth = 0;; ++depth) {
         SurfaceHit hit;
         if (!scene.intersect(ray, hit, ctx.counters, depth == 0)) break;
@@ -42,8 +42,9 @@ inline RadianceSample path_tracer_li(const IntegratorContext& ctx, Ray ray, Samp
                 if (hit.light >= 0 && s.nee == NeeMode::On) {
                     w = 0.0f;
                 } else if (hit.light >= 0 && s.nee == NeeMode::Mis) {
-                    const float pdf_light = float(s.light_samples) * chooser.pmf(uint32_t(hit.light)) *
-                                            scene.lights[uint32_t(hit.light)].quad.pdf_solid_angle(prev_p, hit.p);
+                    const float pdf_light =
+                        float(s.light_samples) * chooser.pmf(uint32_t(hit.light)) *
+                        scene.lights[uint32_t(hit.light)].quad.pdf_solid_angle(prev_p, hit.p);
                     w = mis_weight(s, prev_pdf, pdf_light);
                 }
                 const Rgb c = beta * le * w;
@@ -68,7 +69,8 @@ inline RadianceSample path_tracer_li(const IntegratorContext& ctx, Ray ray, Samp
         }
 
         // Bounce.
-        const DirectionSample ds = sample_direction(s.importance_sampling, *sp.material, sp.wo, sampler);
+        const DirectionSample ds =
+            sample_direction(s.importance_sampling, *sp.material, sp.wo, sampler);
         if (!(ds.pdf > 0) || is_black(ds.weight)) break;
         const Vec3f wi_world = sp.frame.to_world(ds.wi);
         if (dot(wi_world, sp.ng) <= 0) break;  // below the geometric surface: no transmission

@@ -24,9 +24,12 @@ struct Light {
     /// \param u used by area lights only.
     LightSample sample(Vec3f p, Vec2f u) const {
         switch (type) {
-            case LightType::Quad: return quad.sample(p, u);
-            case LightType::Point: return point.sample(p);
-            case LightType::Directional: return directional.sample(p);
+            case LightType::Quad:
+                return quad.sample(p, u);
+            case LightType::Point:
+                return point.sample(p);
+            case LightType::Directional:
+                return directional.sample(p);
         }
         return {};
     }

@@ -10,7 +10,7 @@ namespace mist {
 /// shadow ray (unused for directional lights, whose `distance` is infinite). pdf == 0 means the
 /// sample failed (back side of a one-sided light, degenerate geometry).
 struct LightSample {
-    Vec3f wi;        ///< unit direction from the reference point towards the light
+    Vec3f wi;  ///< unit direction from the reference point towards the light
     float distance = 0;
     Vec3f position;  ///< point on the light
     Vec3f normal;    ///< emitting side's unit normal at `position` (area lights)

@@ -13,7 +13,7 @@
 namespace mist {
 
 class LightSampler {
-public:
+  public:
     LightSampler() = default;
     LightSampler(const std::vector<float>& powers, LightSelection selection) {
         const size_t n = powers.size();
@@ -43,7 +43,7 @@ public:
         return i;
     }
 
-private:
+  private:
     std::vector<float> m_pmf;
     std::vector<double> m_cdf;
 };

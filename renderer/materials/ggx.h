@@ -36,7 +36,8 @@ struct Ggx {
     static Ggx make(Rgb kd, Rgb ks, float roughness) {
         const float d = average(kd), s = average(ks);
         const float ratio = d + s > 0 ? s / (d + s) : 0.0f;
-        return {kd, ks, std::max(roughness, kMinAlpha), std::clamp(std::max(0.25f, ratio), 0.0f, 1.0f)};
+        return {kd, ks, std::max(roughness, kMinAlpha),
+                std::clamp(std::max(0.25f, ratio), 0.0f, 1.0f)};
     }
 
     /// Separable Smith masking for one direction, written with cos^2 so that tan^2 never

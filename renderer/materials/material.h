@@ -68,20 +68,28 @@ struct Material {
 
     Rgb eval(Vec3f wo, Vec3f wi) const {
         switch (type) {
-            case MaterialType::Black: return {};
-            case MaterialType::Lambert: return lambert.eval(wo, wi);
-            case MaterialType::Phong: return phong.eval(wo, wi);
-            case MaterialType::Ggx: return ggx.eval(wo, wi);
+            case MaterialType::Black:
+                return {};
+            case MaterialType::Lambert:
+                return lambert.eval(wo, wi);
+            case MaterialType::Phong:
+                return phong.eval(wo, wi);
+            case MaterialType::Ggx:
+                return ggx.eval(wo, wi);
         }
         return {};
     }
 
     float pdf(Vec3f wo, Vec3f wi) const {
         switch (type) {
-            case MaterialType::Black: return 0.0f;
-            case MaterialType::Lambert: return lambert.pdf(wo, wi);
-            case MaterialType::Phong: return phong.pdf(wo, wi);
-            case MaterialType::Ggx: return ggx.pdf(wo, wi);
+            case MaterialType::Black:
+                return 0.0f;
+            case MaterialType::Lambert:
+                return lambert.pdf(wo, wi);
+            case MaterialType::Phong:
+                return phong.pdf(wo, wi);
+            case MaterialType::Ggx:
+                return ggx.pdf(wo, wi);
         }
         return 0.0f;
     }
@@ -89,10 +97,14 @@ struct Material {
     /// \param u_lobe chooses a lobe; \param u places the direction inside it.
     BsdfSample sample(Vec3f wo, float u_lobe, Vec2f u) const {
         switch (type) {
-            case MaterialType::Black: return {};
-            case MaterialType::Lambert: return lambert.sample(wo, u);
-            case MaterialType::Phong: return phong.sample(wo, u_lobe, u);
-            case MaterialType::Ggx: return ggx.sample(wo, u_lobe, u);
+            case MaterialType::Black:
+                return {};
+            case MaterialType::Lambert:
+                return lambert.sample(wo, u);
+            case MaterialType::Phong:
+                return phong.sample(wo, u_lobe, u);
+            case MaterialType::Ggx:
+                return ggx.sample(wo, u_lobe, u);
         }
         return {};
     }

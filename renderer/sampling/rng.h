@@ -14,7 +14,7 @@ constexpr uint64_t mix64(uint64_t z) {
 }
 
 class Pcg32 {
-public:
+  public:
     Pcg32() { seed(0, 0); }
     Pcg32(uint64_t state_seed, uint64_t stream) { seed(state_seed, stream); }
 
@@ -43,7 +43,7 @@ public:
     /// Uniform float in [0, 1): 24 random mantissa bits, so 1.0 is never returned.
     float next_float() { return float(next_u32() >> 8) * 0x1p-24f; }
 
-private:
+  private:
     uint64_t m_state = 0;
     uint64_t m_inc = 1;
 };

@@ -11,7 +11,7 @@
 namespace mist {
 
 class Sampler {
-public:
+  public:
     Sampler(uint64_t seed, uint64_t pixel_index, uint32_t sample_index)
         : m_rng(Pcg32::for_sample(seed, pixel_index, sample_index)) {}
 
@@ -28,7 +28,7 @@ public:
         return kind == SamplerKind::Centered && sample_index == 0 ? Vec2f{0.5f, 0.5f} : u;
     }
 
-private:
+  private:
     Pcg32 m_rng;
 };
 

@@ -9,7 +9,9 @@
 
 namespace mist {
 
-inline float safe_sqrt(float x) { return std::sqrt(std::max(0.0f, x)); }
+inline float safe_sqrt(float x) {
+    return std::sqrt(std::max(0.0f, x));
+}
 
 /// Uniform hemisphere: z = xi1, phi = 2 pi xi2.
 inline Vec3f sample_uniform_hemisphere(Vec2f u) {
@@ -18,7 +20,9 @@ inline Vec3f sample_uniform_hemisphere(Vec2f u) {
     const float phi = 2.0f * kPi * u.y;
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
-inline float uniform_hemisphere_pdf(float cos_theta) { return cos_theta > 0 ? kInv2Pi : 0.0f; }
+inline float uniform_hemisphere_pdf(float cos_theta) {
+    return cos_theta > 0 ? kInv2Pi : 0.0f;
+}
 
 /// Cosine-weighted hemisphere: theta = acos(sqrt(xi1)), phi = 2 pi xi2 (lecture 9).
 inline Vec3f sample_cosine_hemisphere(Vec2f u) {
@@ -27,7 +31,9 @@ inline Vec3f sample_cosine_hemisphere(Vec2f u) {
     const float phi = 2.0f * kPi * u.y;
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
-inline float cosine_hemisphere_pdf(float cos_theta) { return cos_theta > 0 ? cos_theta * kInvPi : 0.0f; }
+inline float cosine_hemisphere_pdf(float cos_theta) {
+    return cos_theta > 0 ? cos_theta * kInvPi : 0.0f;
+}
 
 /// Power-cosine lobe around +z, density (s+1)/(2 pi) cos^s: theta = acos(xi1^(1/(s+1))).
 inline Vec3f sample_power_cosine(Vec2f u, float exponent) {
@@ -69,6 +75,8 @@ inline Vec3f sample_ggx_half_vector(Vec2f u, float alpha) {
 }
 
 /// Uniform point on the unit square (identity warp), for area lights.
-inline Vec2f sample_unit_square(Vec2f u) { return u; }
+inline Vec2f sample_unit_square(Vec2f u) {
+    return u;
+}
 
 }  // namespace mist

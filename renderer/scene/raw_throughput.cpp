@@ -22,21 +22,23 @@ using Clock = std::chrono::steady_clock;
 double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, uint64_t& hits) {
     std::atomic<uint64_t> total{0};
     const auto t0 = Clock::now();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024), [&](const tbb::blocked_range<size_t>& r) {
-        RTCIntersectContext context;
-        rtcInitIntersectContext(&context);
-        context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-        uint64_t local = 0;
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            RTCRayHit rh;
-            rh.ray = rays[i];
-            rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-            rtcIntersect1(rtc, &context, &rh);
-            local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-        }
-        total += local;
-    });
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          RTCIntersectContext context;
+                          rtcInitIntersectContext(&context);
+                          context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                   : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+                          uint64_t local = 0;
+                          for (size_t i = r.begin(); i != r.end(); ++i) {
+                              RTCRayHit rh;
+                              rh.ray = rays[i];
+                              rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                              rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                              rtcIntersect1(rtc, &context, &rh);
+                              local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                          }
+                          total += local;
+                      });
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     hits += total.load();
     return s;
@@ -44,37 +46,40 @@ double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, u
 
 }  // namespace
 
-RawThroughputResult measure_raw_throughput(const Scene& scene, const RawThroughputSettings& settings) {
+RawThroughputResult measure_raw_throughput(const Scene& scene,
+                                           const RawThroughputSettings& settings) {
     const Camera& cam = scene.camera;
     const uint64_t pixels = uint64_t(cam.width) * uint64_t(cam.height);
-    const uint32_t spp = uint32_t(std::clamp<uint64_t>((settings.target_camera_rays + pixels - 1) / pixels, 1, 64));
+    const uint32_t spp =
+        uint32_t(std::clamp<uint64_t>((settings.target_camera_rays + pixels - 1) / pixels, 1, 64));
 
     // Ray generation (untimed): camera rays in pixel order, bounce rays from their hits.
     const size_t n = size_t(pixels) * spp;
     std::vector<RTCRay> camera(n);
     std::vector<RTCRay> bounce(n);
     std::vector<uint8_t> has_bounce(n, 0);
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
-        TraceCounters counters;
-        for (size_t i = r.begin(); i != r.end(); ++i) {
-            const uint64_t pixel = i / spp;
-            Pcg32 rng = Pcg32::for_sample(settings.seed, pixel, i % spp);
-            const float x = float(pixel % uint64_t(cam.width)) + rng.next_float();
-            const float y = float(pixel / uint64_t(cam.width)) + rng.next_float();
-            const Ray ray = cam.generate_ray(x, y);
-            camera[i] = to_rtc(ray);
-            SurfaceHit hit;
-            if (!scene.intersect(ray, hit, counters, true)) continue;
-            // Face the normal towards the incoming ray, then a cosine lobe around it.
-            const Vec3f n_in = dot(hit.ng, ray.direction) < 0 ? hit.ng : -hit.ng;
-            const Vec3f local = sample_cosine_hemisphere({rng.next_float(), rng.next_float()});
-            const Vec3f w = normalize(Frame::from_normal(n_in).to_world(local));
-            const Ray b = spawn_ray(hit.p, hit.ng, w);
-            if (!is_valid_ray(b)) continue;
-            bounce[i] = to_rtc(b);
-            has_bounce[i] = 1;
-        }
-    });
+    tbb::parallel_for(
+        tbb::blocked_range<size_t>(0, n, 1024), [&](const tbb::blocked_range<size_t>& r) {
+            TraceCounters counters;
+            for (size_t i = r.begin(); i != r.end(); ++i) {
+                const uint64_t pixel = i / spp;
+                Pcg32 rng = Pcg32::for_sample(settings.seed, pixel, i % spp);
+                const float x = float(pixel % uint64_t(cam.width)) + rng.next_float();
+                const float y = float(pixel / uint64_t(cam.width)) + rng.next_float();
+                const Ray ray = cam.generate_ray(x, y);
+                camera[i] = to_rtc(ray);
+                SurfaceHit hit;
+                if (!scene.intersect(ray, hit, counters, true)) continue;
+                // Face the normal towards the incoming ray, then a cosine lobe around it.
+                const Vec3f n_in = dot(hit.ng, ray.direction) < 0 ? hit.ng : -hit.ng;
+                const Vec3f local = sample_cosine_hemisphere({rng.next_float(), rng.next_float()});
+                const Vec3f w = normalize(Frame::from_normal(n_in).to_world(local));
+                const Ray b = spawn_ray(hit.p, hit.ng, w);
+                if (!is_valid_ray(b)) continue;
+                bounce[i] = to_rtc(b);
+                has_bounce[i] = 1;
+            }
+        });
     size_t kept = 0;
     for (size_t i = 0; i < n; ++i)
         if (has_bounce[i]) bounce[kept++] = bounce[i];
@@ -89,7 +94,8 @@ RawThroughputResult measure_raw_throughput(const Scene& scene, const RawThroughp
         out.camera_seconds += trace_all(rtc, camera, true, hits);
         out.bounce_seconds += trace_all(rtc, bounce, false, hits);
         ++out.passes;
-    } while (out.camera_seconds + out.bounce_seconds < settings.min_seconds && out.passes < (1u << 20));
+    } while (out.camera_seconds + out.bounce_seconds < settings.min_seconds &&
+             out.passes < (1u << 20));
     // `hits` is the same every pass; reading it keeps the traces observable.
     if (hits == ~uint64_t(0)) out.passes = 0;
     return out;

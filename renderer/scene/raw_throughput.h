@@ -14,19 +14,24 @@
 namespace mist {
 
 struct RawThroughputSettings {
-    uint64_t target_camera_rays = 1u << 18;  ///< samples per pixel = ceil(this / pixels), at most 64
-    double min_seconds = 0.5;                ///< tracing passes repeat until this much time is spent
+    uint64_t target_camera_rays = 1u
+                                  << 18;  ///< samples per pixel = ceil(this / pixels), at most 64
+    double min_seconds = 0.5;             ///< tracing passes repeat until this much time is spent
     uint64_t seed = 0;
 };
 
 struct RawThroughputResult {
-    uint64_t camera_rays = 0;   ///< rays in one pass
+    uint64_t camera_rays = 0;  ///< rays in one pass
     uint64_t bounce_rays = 0;
     uint32_t passes = 0;
     double camera_seconds = 0;  ///< over all passes
     double bounce_seconds = 0;
-    double camera_mrays_per_second() const { return camera_seconds > 0 ? 1e-6 * double(camera_rays) * passes / camera_seconds : 0; }
-    double bounce_mrays_per_second() const { return bounce_seconds > 0 ? 1e-6 * double(bounce_rays) * passes / bounce_seconds : 0; }
+    double camera_mrays_per_second() const {
+        return camera_seconds > 0 ? 1e-6 * double(camera_rays) * passes / camera_seconds : 0;
+    }
+    double bounce_mrays_per_second() const {
+        return bounce_seconds > 0 ? 1e-6 * double(bounce_rays) * passes / bounce_seconds : 0;
+    }
     /// Camera and bounce rays together (the mix a path tracer's first two segments trace).
     double mrays_per_second() const {
         const double s = camera_seconds + bounce_seconds;
@@ -34,6 +39,7 @@ struct RawThroughputResult {
     }
 };
 
-RawThroughputResult measure_raw_throughput(const Scene& scene, const RawThroughputSettings& settings);
+RawThroughputResult measure_raw_throughput(const Scene& scene,
+                                           const RawThroughputSettings& settings);
 
 }  // namespace mist

@@ -19,11 +19,13 @@ void triangle_hit(Vec3f p0, Vec3f p1, Vec3f p2, float u, float v, SurfaceHit& hi
 
 }  // namespace
 
-bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters, bool coherent) const {
+bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
+                      bool coherent) const {
     ++counters.rays;
     RTCIntersectContext context;
     rtcInitIntersectContext(&context);
-    context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    context.flags =
+        coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     RTCRayHit rh;
     rh.ray = to_rtc(ray);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
@@ -58,8 +60,8 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters, 
         case GeometryKind::QuadLights: {
             const uint32_t k = prim / 2;
             const QuadLight& q = lights[k].quad;
-            const Vec3f a = q.corner, b = q.corner + q.edge_ab, c = q.corner + q.edge_ab + q.edge_ac,
-                        d = q.corner + q.edge_ac;
+            const Vec3f a = q.corner, b = q.corner + q.edge_ab,
+                        c = q.corner + q.edge_ab + q.edge_ac, d = q.corner + q.edge_ac;
             if (prim % 2 == 0) {
                 triangle_hit(a, b, c, rh.hit.u, rh.hit.v, hit);
             } else {

@@ -55,7 +55,7 @@ struct TraceCounters {
 };
 
 class Scene {
-public:
+  public:
     Scene() = default;
     ~Scene();
     Scene(const Scene&) = delete;
@@ -74,7 +74,8 @@ public:
     }
 
     /// Closest hit. `coherent` marks camera rays (Embree's coherent context hint).
-    bool intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters, bool coherent = false) const;
+    bool intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
+                   bool coherent = false) const;
     /// Any hit in (tnear, tfar).
     bool occluded(const Ray& ray, TraceCounters& counters) const;
 
@@ -85,7 +86,7 @@ public:
     uint32_t light_surface_material = 0;
     RTCScene rtc_scene() const { return m_rtc; }  ///< for tracing without shading (mist bench)
 
-private:
+  private:
     friend std::unique_ptr<Scene> build_scene(const SceneDesc& desc);
     RTCScene m_rtc = nullptr;
     LightSampler m_uniform_sampler;

@@ -16,7 +16,9 @@ Material make_material(const MaterialDesc& d) {
             m = is_black(d.specular) ? Material::make_lambert(d.diffuse)
                                      : Material::make_phong(d.diffuse, d.specular, d.shininess);
             break;
-        case BrdfKind::Ggx: m = Material::make_ggx(d.diffuse, d.specular, d.roughness); break;
+        case BrdfKind::Ggx:
+            m = Material::make_ggx(d.diffuse, d.specular, d.roughness);
+            break;
     }
     m.emission = d.emission;
     m.ambient = d.ambient;
@@ -46,13 +48,14 @@ void attach(Scene& scene, RTCScene rtc, RTCGeometry geom, GeometryKind kind, uin
     scene.geometries[id] = {kind, index};
 }
 
-void add_mesh(Scene& scene, RTCDevice device, RTCScene rtc, const MeshData& m, uint32_t mesh_index) {
+void add_mesh(Scene& scene, RTCDevice device, RTCScene rtc, const MeshData& m,
+              uint32_t mesh_index) {
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float),
-                                                          m.positions.size()));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), m.positions.size()));
     for (size_t i = 0; i < m.positions.size(); ++i) {
-        v[3 * i] = m.positions[i].x, v[3 * i + 1] = m.positions[i].y, v[3 * i + 2] = m.positions[i].z;
+        v[3 * i] = m.positions[i].x, v[3 * i + 1] = m.positions[i].y,
+              v[3 * i + 2] = m.positions[i].z;
     }
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), m.triangles.size()));
@@ -65,8 +68,8 @@ void add_quad_lights(Scene& scene, RTCDevice device, RTCScene rtc) {
     if (scene.quad_light_count == 0) return;
     RTCGeometry g = rtcNewGeometry(device, RTC_GEOMETRY_TYPE_TRIANGLE);
     const size_t n = scene.quad_light_count;
-    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(g, RTC_BUFFER_TYPE_VERTEX, 0,
-                                                          RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * n));
+    auto* v = static_cast<float*>(rtcSetNewGeometryBuffer(
+        g, RTC_BUFFER_TYPE_VERTEX, 0, RTC_FORMAT_FLOAT3, 3 * sizeof(float), 4 * n));
     auto* idx = static_cast<unsigned*>(rtcSetNewGeometryBuffer(
         g, RTC_BUFFER_TYPE_INDEX, 0, RTC_FORMAT_UINT3, 3 * sizeof(unsigned), 2 * n));
     for (size_t k = 0; k < n; ++k) {
@@ -124,12 +127,15 @@ std::unique_ptr<Scene> build_scene(const SceneDesc& desc) {
 
     for (const MeshDesc& m : desc.meshes) {
         if (m.triangles.empty()) continue;
-        if (m.triangle_materials.size() != m.triangles.size()) bad(m.location, "mesh needs one material per triangle");
-        if (!m.normals.empty() && m.normals.size() != m.positions.size()) bad(m.location, "mesh needs one normal per vertex");
+        if (m.triangle_materials.size() != m.triangles.size())
+            bad(m.location, "mesh needs one material per triangle");
+        if (!m.normals.empty() && m.normals.size() != m.positions.size())
+            bad(m.location, "mesh needs one normal per vertex");
         for (size_t i = 0; i < m.triangles.size(); ++i) {
             for (uint32_t v : m.triangles[i])
                 if (v >= m.positions.size()) bad(m.location, "triangle index out of range");
-            if (m.triangle_materials[i] >= material_count) bad(m.location, "material index out of range");
+            if (m.triangle_materials[i] >= material_count)
+                bad(m.location, "material index out of range");
         }
         s.meshes.push_back({m.positions, m.normals, m.triangles, m.triangle_materials});
         s.features.triangle_count += m.triangles.size();
@@ -137,7 +143,8 @@ std::unique_ptr<Scene> build_scene(const SceneDesc& desc) {
     for (const SphereDesc& d : desc.spheres) {
         SphereData sd;
         sd.world_from_object = d.world_from_object;
-        if (!invert_affine(d.world_from_object, sd.object_from_world)) bad(d.location, "sphere transform is singular");
+        if (!invert_affine(d.world_from_object, sd.object_from_world))
+            bad(d.location, "sphere transform is singular");
         if (!(d.radius > 0)) bad(d.location, "sphere radius must be > 0");
         if (d.material >= material_count) bad(d.location, "material index out of range");
         sd.center = d.center;
@@ -164,9 +171,15 @@ std::unique_ptr<Scene> build_scene(const SceneDesc& desc) {
     std::vector<float> powers;
     for (const Light& l : s.lights) {
         switch (l.type) {
-            case LightType::Quad: powers.push_back(l.quad.power()); break;
-            case LightType::Point: powers.push_back(l.point.power()); break;
-            case LightType::Directional: powers.push_back(l.directional.power(s.bounding_radius)); break;
+            case LightType::Quad:
+                powers.push_back(l.quad.power());
+                break;
+            case LightType::Point:
+                powers.push_back(l.point.power());
+                break;
+            case LightType::Directional:
+                powers.push_back(l.directional.power(s.bounding_radius));
+                break;
         }
     }
     s.m_uniform_sampler = LightSampler(powers, LightSelection::Uniform);

@@ -34,11 +34,11 @@ enum class BrdfKind : uint8_t { Phong, Ggx };
 /// Surface appearance. Defaults are the course's (CSE 167/168 homework specs).
 struct MaterialDesc {
     BrdfKind brdf = BrdfKind::Phong;
-    Rgb diffuse{0, 0, 0};       ///< kd
-    Rgb specular{0, 0, 0};      ///< ks (Phong) or F0 (GGX)
-    float shininess = 1;        ///< Phong exponent s
-    float roughness = 1;        ///< GGX alpha, used directly
-    Rgb emission{0, 0, 0};      ///< radiance emitted by the surface (both sides)
+    Rgb diffuse{0, 0, 0};           ///< kd
+    Rgb specular{0, 0, 0};          ///< ks (Phong) or F0 (GGX)
+    float shininess = 1;            ///< Phong exponent s
+    float roughness = 1;            ///< GGX alpha, used directly
+    Rgb emission{0, 0, 0};          ///< radiance emitted by the surface (both sides)
     Rgb ambient{0.2f, 0.2f, 0.2f};  ///< raytracer only
     std::string name;               ///< as the scene file names it (JSON); may be empty
 

@@ -33,9 +33,9 @@ void sphere_bounds(const RTCBoundsFunctionArguments* args) {
     const SphereData& s = spheres[args->primID];
     float lo[3] = {INFINITY, INFINITY, INFINITY}, hi[3] = {-INFINITY, -INFINITY, -INFINITY};
     for (int corner = 0; corner < 8; ++corner) {
-        const Vec3f p = s.center + Vec3f{corner & 1 ? s.radius : -s.radius,
-                                         corner & 2 ? s.radius : -s.radius,
-                                         corner & 4 ? s.radius : -s.radius};
+        const Vec3f p =
+            s.center + Vec3f{corner & 1 ? s.radius : -s.radius, corner & 2 ? s.radius : -s.radius,
+                             corner & 4 ? s.radius : -s.radius};
         const Vec3f w = s.world_from_object.apply_point(p);
         for (int k = 0; k < 3; ++k) lo[k] = std::min(lo[k], w[k]), hi[k] = std::max(hi[k], w[k]);
     }
@@ -50,13 +50,15 @@ void sphere_query(const std::vector<SphereData>& spheres, unsigned prim, unsigne
     const SphereData& s = spheres[prim];
     for (unsigned i = 0; i < n; ++i) {
         if (!valid[i]) continue;
-        const Vec3f o{RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i), RTCRayN_org_z(rays, n, i)};
-        const Vec3f d{RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i), RTCRayN_dir_z(rays, n, i)};
+        const Vec3f o{RTCRayN_org_x(rays, n, i), RTCRayN_org_y(rays, n, i),
+                      RTCRayN_org_z(rays, n, i)};
+        const Vec3f d{RTCRayN_dir_x(rays, n, i), RTCRayN_dir_y(rays, n, i),
+                      RTCRayN_dir_z(rays, n, i)};
         const float tnear = RTCRayN_tnear(rays, n, i);
         float& tfar = RTCRayN_tfar(rays, n, i);
         float t0, t1;
-        if (!intersect_sphere(s.object_from_world.apply_point(o), s.object_from_world.apply_vector(d),
-                              s.center, s.radius, t0, t1))
+        if (!intersect_sphere(s.object_from_world.apply_point(o),
+                              s.object_from_world.apply_vector(d), s.center, s.radius, t0, t1))
             continue;
         float t = t0 > tnear ? t0 : t1;
         if (!(t > tnear) || !(t < tfar)) continue;
@@ -79,13 +81,14 @@ void sphere_query(const std::vector<SphereData>& spheres, unsigned prim, unsigne
 void sphere_intersect(const RTCIntersectFunctionNArguments* args) {
     const auto& spheres = *static_cast<const std::vector<SphereData>*>(args->geometryUserPtr);
     sphere_query<false>(spheres, args->primID, args->geomID, args->valid,
-                        RTCRayHitN_RayN(args->rayhit, args->N), RTCRayHitN_HitN(args->rayhit, args->N),
-                        args->N);
+                        RTCRayHitN_RayN(args->rayhit, args->N),
+                        RTCRayHitN_HitN(args->rayhit, args->N), args->N);
 }
 
 void sphere_occluded(const RTCOccludedFunctionNArguments* args) {
     const auto& spheres = *static_cast<const std::vector<SphereData>*>(args->geometryUserPtr);
-    sphere_query<true>(spheres, args->primID, args->geomID, args->valid, args->ray, nullptr, args->N);
+    sphere_query<true>(spheres, args->primID, args->geomID, args->valid, args->ray, nullptr,
+                       args->N);
 }
 
 }  // namespace

@@ -10,7 +10,7 @@
 namespace mist {
 
 class FtzDazScope {
-public:
+  public:
     FtzDazScope() {
 #ifdef MIST_HAS_MXCSR
         m_saved = _mm_getcsr();
@@ -26,7 +26,7 @@ public:
     FtzDazScope(const FtzDazScope&) = delete;
     FtzDazScope& operator=(const FtzDazScope&) = delete;
 
-private:
+  private:
     unsigned m_saved = 0;
 };
 

@@ -34,8 +34,10 @@ int run_bench_command(const BenchOptions& opt) {
     BenchRequest req;
     req.suite = opt.suite;
     req.strategies = parse_strategies(opt.strategies, "--strategies");
-    if (opt.seconds) req.budget.seconds = *opt.seconds;
-    else req.budget.spp = opt.spp.value_or(kDefaultBenchSpp);
+    if (opt.seconds)
+        req.budget.seconds = *opt.seconds;
+    else
+        req.budget.spp = opt.spp.value_or(kDefaultBenchSpp);
     req.reference_spp = opt.reference_spp;
     req.threads = opt.threads;
     req.seed = opt.seed;
@@ -55,8 +57,8 @@ int run_bench_command(const BenchOptions& opt) {
     }
     std::fputs(bench_table(result).c_str(), stdout);
     std::printf("threads %d; %zu scenes in %.1f s; peak RSS %.1f MB; results in %s\n",
-                result.settings["threads"].get<int>(), result.scenes.size(), result.seconds, result.peak_rss_mb,
-                opt.output.c_str());
+                result.settings["threads"].get<int>(), result.scenes.size(), result.seconds,
+                result.peak_rss_mb, opt.output.c_str());
     return kOk;
 }
 
@@ -64,23 +66,30 @@ int run_bench_command(const BenchOptions& opt) {
 
 void add_bench_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<BenchOptions>();
-    CLI::App* cmd = app.add_subcommand("bench", "Benchmark run time against error over a suite of scenes");
+    CLI::App* cmd =
+        app.add_subcommand("bench", "Benchmark run time against error over a suite of scenes");
     cmd->add_option("--suite", opt->suite, "Folder of .test / .json scenes (default scenes/bench)");
-    auto* spp = cmd->add_option("--spp", opt->spp, "Equal samples per pixel per strategy (default 64)")
-                    ->check(CLI::Range(1, 1 << 24));
+    auto* spp =
+        cmd->add_option("--spp", opt->spp, "Equal samples per pixel per strategy (default 64)")
+            ->check(CLI::Range(1, 1 << 24));
     auto* seconds = cmd->add_option("--seconds", opt->seconds, "Equal time (seconds) per strategy")
                         ->check(CLI::Range(1e-3, 1e7));
     spp->excludes(seconds);
-    cmd->add_option("--strategies", opt->strategies, "Comma-separated presets (default uniform,cosine,brdf,nee,mis)");
-    cmd->add_option("--reference-spp", opt->reference_spp, "Reference samples per pixel, rendered with MIS (default 1024)")
+    cmd->add_option("--strategies", opt->strategies,
+                    "Comma-separated presets (default uniform,cosine,brdf,nee,mis)");
+    cmd->add_option("--reference-spp", opt->reference_spp,
+                    "Reference samples per pixel, rendered with MIS (default 1024)")
         ->check(CLI::Range(1, 1 << 24));
-    cmd->add_option("--threads", opt->threads, "Threads (default: all cores)")->check(CLI::Range(1, 4096));
+    cmd->add_option("--threads", opt->threads, "Threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--seed", opt->seed, "Random seed (default 0)");
-    cmd->add_option("--raw-seconds", opt->raw_seconds, "Minimum tracing time of the raw Embree measurement per scene (default 2)")
+    cmd->add_option("--raw-seconds", opt->raw_seconds,
+                    "Minimum tracing time of the raw Embree measurement per scene (default 2)")
         ->check(CLI::Range(0.0, 600.0));
     cmd->add_option("--note", opt->note, "Free text stored in the results as machine.note");
     cmd->add_option("-o,--output", opt->output, "Results file (JSON)")->required();
-    cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_bench_command(*opt); }); });
+    cmd->callback(
+        [opt, &exit_code] { exit_code = run_guarded([&] { return run_bench_command(*opt); }); });
 }
 
 }  // namespace mist::cli

@@ -54,16 +54,18 @@ int run_compare(const CompareOptions& opt) {
     if (tty) std::fprintf(stderr, "\n");
     write_comparison_outputs(opt.output, result);
 
-    std::printf("%-12s %8s %9s %11s %11s %10s %7s\n", "strategy", "spp", "seconds", "relMSE", "efficiency",
-                "consistent", "biased");
+    std::printf("%-12s %8s %9s %11s %11s %10s %7s\n", "strategy", "spp", "seconds", "relMSE",
+                "efficiency", "consistent", "biased");
     for (const StrategyResult& s : result.strategies) {
-        std::printf("%-12s %8u %9.3f %11.4g %11.4g %10s %7s\n", s.strategy.name.c_str(), s.render.spp_done,
-                    s.render.seconds, s.metrics.relmse, s.efficiency,
-                    s.consistency ? std::to_string(s.consistency->share()).substr(0, 5).c_str() : "-",
-                    s.consistency ? (s.consistency->biased() ? "yes" : "no") : "-");
+        std::printf(
+            "%-12s %8u %9.3f %11.4g %11.4g %10s %7s\n", s.strategy.name.c_str(), s.render.spp_done,
+            s.render.seconds, s.metrics.relmse, s.efficiency,
+            s.consistency ? std::to_string(s.consistency->share()).substr(0, 5).c_str() : "-",
+            s.consistency ? (s.consistency->biased() ? "yes" : "no") : "-");
     }
     std::printf("errors: %s; outputs in %s\n",
-                result.reference.present() ? "against the reference" : "variance-based estimate (no reference)",
+                result.reference.present() ? "against the reference"
+                                           : "variance-based estimate (no reference)",
                 opt.output.c_str());
     return kOk;
 }
@@ -72,26 +74,33 @@ int run_compare(const CompareOptions& opt) {
 
 void add_compare_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<CompareOptions>();
-    CLI::App* cmd = app.add_subcommand("compare", "Render a scene under several sampling strategies and measure them");
+    CLI::App* cmd = app.add_subcommand(
+        "compare", "Render a scene under several sampling strategies and measure them");
     cmd->add_option("scene", opt->input.scene, "Scene file (.test or .json)")->required();
-    cmd->add_option("--strategies", opt->strategies, "Comma-separated presets: uniform, cosine, brdf, nee, "
-                                                     "mis-balance, mis");
+    cmd->add_option("--strategies", opt->strategies,
+                    "Comma-separated presets: uniform, cosine, brdf, nee, "
+                    "mis-balance, mis");
     auto* spp = cmd->add_option("--spp", opt->spp, "Equal samples per pixel for every strategy")
                     ->check(CLI::Range(1, 1 << 24));
-    auto* seconds = cmd->add_option("--seconds", opt->seconds, "Equal time (seconds) for every strategy")
-                        ->check(CLI::Range(1e-3, 1e7));
+    auto* seconds =
+        cmd->add_option("--seconds", opt->seconds, "Equal time (seconds) for every strategy")
+            ->check(CLI::Range(1e-3, 1e7));
     spp->excludes(seconds);
     auto* ref_spp = cmd->add_option("--reference-spp", opt->reference_spp,
                                     "Render a reference with MIS at this many samples per pixel")
                         ->check(CLI::Range(1, 1 << 24));
-    auto* ref = cmd->add_option("--reference", opt->reference, "Reference EXR (mean, optional variance)");
+    auto* ref =
+        cmd->add_option("--reference", opt->reference, "Reference EXR (mean, optional variance)");
     ref_spp->excludes(ref);
     cmd->add_option("-o,--output", opt->output, "Output folder")->required();
     cmd->add_option("--seed", opt->input.seed, "Random seed (the same for every strategy)");
-    cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")->check(CLI::Range(1, 4096));
+    cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--settings", opt->input.settings_file, "JSON settings file (base settings)");
-    cmd->add_option("--set", opt->input.assignments, "Override a base setting: key=value (repeatable)");
-    cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_compare(*opt); }); });
+    cmd->add_option("--set", opt->input.assignments,
+                    "Override a base setting: key=value (repeatable)");
+    cmd->callback(
+        [opt, &exit_code] { exit_code = run_guarded([&] { return run_compare(*opt); }); });
 }
 
 }  // namespace mist::cli

@@ -19,7 +19,8 @@ struct ConvertOptions {
 
 int run_convert(const ConvertOptions& opt) {
     const ResolvedInput in = resolve_input(opt.input);
-    const std::string text = scene_to_json(in.loaded.scene, &in.settings).dump(opt.compact ? -1 : 1) + "\n";
+    const std::string text =
+        scene_to_json(in.loaded.scene, &in.settings).dump(opt.compact ? -1 : 1) + "\n";
     if (opt.output.empty()) {
         std::fwrite(text.data(), 1, text.size(), stdout);
         return kOk;
@@ -36,13 +37,15 @@ int run_convert(const ConvertOptions& opt) {
 
 void add_convert_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<ConvertOptions>();
-    CLI::App* cmd = app.add_subcommand("convert", "Convert a scene (.test or .json) to mist's JSON format");
+    CLI::App* cmd =
+        app.add_subcommand("convert", "Convert a scene (.test or .json) to mist's JSON format");
     cmd->add_option("scene", opt->input.scene, "Input scene file")->required();
     cmd->add_option("-o,--output", opt->output, "Output .json file (default: standard output)");
     cmd->add_option("--settings", opt->input.settings_file, "JSON settings file to fold in");
     cmd->add_option("--set", opt->input.assignments, "Fold in a setting: key=value (repeatable)");
     cmd->add_flag("--compact", opt->compact, "One line instead of indented JSON");
-    cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_convert(*opt); }); });
+    cmd->callback(
+        [opt, &exit_code] { exit_code = run_guarded([&] { return run_convert(*opt); }); });
 }
 
 }  // namespace mist::cli

@@ -43,7 +43,8 @@ int run_render(const RenderOptions& opt) {
     {
         const std::string ext = std::filesystem::path(output).extension().string();
         if (ext != ".exr" && ext != ".png")
-            throw InputError("-o " + output, "unsupported image format '" + ext + "' (use .exr or .png)");
+            throw InputError("-o " + output,
+                             "unsupported image format '" + ext + "' (use .exr or .png)");
     }
 
     const int threads = opt.threads > 0 ? opt.threads : tbb::this_task_arena::max_concurrency();
@@ -69,8 +70,8 @@ int run_render(const RenderOptions& opt) {
                                             std::fprintf(stderr, "\rmist: %u/%u spp  %.1f s", done,
                                                          budget.spp, so_far.seconds);
                                         else
-                                            std::fprintf(stderr, "\rmist: %u spp  %.1f/%.1f s", done,
-                                                         so_far.seconds, budget.seconds);
+                                            std::fprintf(stderr, "\rmist: %u spp  %.1f/%.1f s",
+                                                         done, so_far.seconds, budget.seconds);
                                         std::fflush(stderr);
                                     });
     });
@@ -78,14 +79,16 @@ int run_render(const RenderOptions& opt) {
 
     write_image(output, film, settings.gamma);
     const uint64_t invalid = result.stats.invalid.total();
-    std::printf("%s: %dx%d, %u spp in %.2f s (load %.2f s), %.2f Mrays/s%s\n", output.c_str(),
-                film.width(), film.height(), result.spp_done, result.seconds, load_seconds,
-                double(result.stats.rays) / std::max(result.seconds, 1e-9) * 1e-6,
-                invalid ? (", " + std::to_string(invalid) + " invalid samples dropped").c_str() : "");
+    std::printf(
+        "%s: %dx%d, %u spp in %.2f s (load %.2f s), %.2f Mrays/s%s\n", output.c_str(), film.width(),
+        film.height(), result.spp_done, result.seconds, load_seconds,
+        double(result.stats.rays) / std::max(result.seconds, 1e-9) * 1e-6,
+        invalid ? (", " + std::to_string(invalid) + " invalid samples dropped").c_str() : "");
     if (!opt.stats.empty()) {
         std::ofstream f(opt.stats);
         nlohmann::json stats = render_stats_json(result, film);
-        if (stats["first_invalid_sample"].is_object()) stats["first_invalid_sample"]["seed"] = settings.seed;
+        if (stats["first_invalid_sample"].is_object())
+            stats["first_invalid_sample"]["seed"] = settings.seed;
         stats["threads"] = threads;
         stats["output"] = output;
         stats["settings"] = settings_to_json(settings);
@@ -101,13 +104,18 @@ void add_render_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<RenderOptions>();
     CLI::App* cmd = app.add_subcommand("render", "Render a scene file to an EXR or PNG image");
     cmd->add_option("scene", opt->input.scene, "Scene file (.test or .json)")->required();
-    cmd->add_option("--settings", opt->input.settings_file, "JSON settings file (overrides the scene's settings)");
-    cmd->add_option("-o,--output", opt->output, "Output image (.exr or .png); default: the scene's output name");
-    cmd->add_option("--spp", opt->input.spp, "Samples per pixel (overrides the scene)")->check(CLI::Range(1, 1 << 24));
-    cmd->add_option("--seconds", opt->seconds, "Render progressive passes until this much time is spent")
+    cmd->add_option("--settings", opt->input.settings_file,
+                    "JSON settings file (overrides the scene's settings)");
+    cmd->add_option("-o,--output", opt->output,
+                    "Output image (.exr or .png); default: the scene's output name");
+    cmd->add_option("--spp", opt->input.spp, "Samples per pixel (overrides the scene)")
+        ->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--seconds", opt->seconds,
+                    "Render progressive passes until this much time is spent")
         ->check(CLI::Range(0.0, 1e7));
     cmd->add_option("--seed", opt->input.seed, "Random seed");
-    cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")->check(CLI::Range(1, 4096));
+    cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")
+        ->check(CLI::Range(1, 4096));
     cmd->add_option("--set", opt->input.assignments, "Override a setting: key=value (repeatable)");
     cmd->add_option("--stats", opt->stats, "Write render statistics as JSON to this file");
     cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_render(*opt); }); });

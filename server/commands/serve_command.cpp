@@ -28,8 +28,10 @@ std::string read_token(const std::string& path) {
     if (!f) throw InputError("--token-file " + path, "cannot read file");
     std::string token;
     std::getline(f, token);
-    while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t')) token.pop_back();
-    if (token.size() < 16) throw InputError("--token-file " + path, "the token must be at least 16 characters");
+    while (!token.empty() && (token.back() == '\r' || token.back() == ' ' || token.back() == '\t'))
+        token.pop_back();
+    if (token.size() < 16)
+        throw InputError("--token-file " + path, "the token must be at least 16 characters");
     return token;
 }
 
@@ -54,8 +56,8 @@ int run_serve(ServeOptions& opt) {
     std::printf("mist: listening on http://%s:%d (data %s)\n", opt.config.host.c_str(), port,
                 opt.config.data_dir.string().c_str());
     std::fflush(stdout);
-    spdlog::info("listening on {}:{}, {} worker(s), data in {}", opt.config.host, port, opt.config.workers,
-                 opt.config.data_dir.string());
+    spdlog::info("listening on {}:{}, {} worker(s), data in {}", opt.config.host, port,
+                 opt.config.workers, opt.config.data_dir.string());
 
     std::thread waiter([&] {
         int sig = 0;
@@ -79,21 +81,37 @@ int run_serve(ServeOptions& opt) {
 void add_serve_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<ServeOptions>();
     server::ServerConfig& c = opt->config;
-    CLI::App* cmd = app.add_subcommand("serve", "Run the render server (HTTP API, durable job queue)");
+    CLI::App* cmd =
+        app.add_subcommand("serve", "Run the render server (HTTP API, durable job queue)");
     cmd->add_option("--host", c.host, "Address to bind (default 127.0.0.1: loopback only)");
-    cmd->add_option("--port", c.port, "Port (0 = any free port, printed at start)")->check(CLI::Range(0, 65535));
+    cmd->add_option("--port", c.port, "Port (0 = any free port, printed at start)")
+        ->check(CLI::Range(0, 65535));
     cmd->add_option("--data", c.data_dir, "Folder for the job store and images (default ./var)");
-    cmd->add_option("--scenes", c.scenes_dir, "Folder that OBJ references in submitted scenes resolve in (default ./scenes)");
-    cmd->add_option("--workers", c.workers, "Jobs rendered at the same time (default 1)")->check(CLI::Range(1, 256));
-    cmd->add_option("--threads", c.render_threads, "Render threads per job (default: all cores)")->check(CLI::Range(0, 4096));
-    cmd->add_option("--max-queue", c.max_queue, "Jobs waiting at most; more get 429 (default 1000)")->check(CLI::Range(1, 1000000));
-    cmd->add_option("--token-file", opt->token_file, "Require 'Authorization: Bearer <token>' on /v1 (token read from this file)");
-    cmd->add_option("--max-body", c.max_body_bytes, "Largest request body in bytes (default 64 MiB)")->check(CLI::Range(1024, 1 << 30));
-    cmd->add_option("--job-time-limit", c.job_time_limit_seconds, "Seconds a job may render (default 3600)")->check(CLI::Range(0.1, 1e7));
-    cmd->add_option("--max-event-streams", c.max_event_streams, "Concurrent /events streams (default 8)")->check(CLI::Range(1, 1000));
-    cmd->add_option("--http-threads", c.http_threads, "HTTP worker threads (default 16)")->check(CLI::Range(4, 1024));
-    cmd->add_option("--max-spp", c.limits.max_spp, "Largest spp a job may ask for")->check(CLI::Range(1, 1 << 24));
-    cmd->add_option("--max-pixels", c.limits.max_pixels, "Largest width * height a job may ask for")->check(CLI::Range(1LL, 1LL << 28));
+    cmd->add_option("--scenes", c.scenes_dir,
+                    "Folder that OBJ references in submitted scenes resolve in (default ./scenes)");
+    cmd->add_option("--workers", c.workers, "Jobs rendered at the same time (default 1)")
+        ->check(CLI::Range(1, 256));
+    cmd->add_option("--threads", c.render_threads, "Render threads per job (default: all cores)")
+        ->check(CLI::Range(0, 4096));
+    cmd->add_option("--max-queue", c.max_queue, "Jobs waiting at most; more get 429 (default 1000)")
+        ->check(CLI::Range(1, 1000000));
+    cmd->add_option("--token-file", opt->token_file,
+                    "Require 'Authorization: Bearer <token>' on /v1 (token read from this file)");
+    cmd->add_option("--max-body", c.max_body_bytes,
+                    "Largest request body in bytes (default 64 MiB)")
+        ->check(CLI::Range(1024, 1 << 30));
+    cmd->add_option("--job-time-limit", c.job_time_limit_seconds,
+                    "Seconds a job may render (default 3600)")
+        ->check(CLI::Range(0.1, 1e7));
+    cmd->add_option("--max-event-streams", c.max_event_streams,
+                    "Concurrent /events streams (default 8)")
+        ->check(CLI::Range(1, 1000));
+    cmd->add_option("--http-threads", c.http_threads, "HTTP worker threads (default 16)")
+        ->check(CLI::Range(4, 1024));
+    cmd->add_option("--max-spp", c.limits.max_spp, "Largest spp a job may ask for")
+        ->check(CLI::Range(1, 1 << 24));
+    cmd->add_option("--max-pixels", c.limits.max_pixels, "Largest width * height a job may ask for")
+        ->check(CLI::Range(1LL, 1LL << 28));
     cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_serve(*opt); }); });
 }
 

@@ -21,11 +21,13 @@ int run_validate(const SceneInput& input) {
     }
     size_t triangles = 0;
     for (const MeshDesc& m : s.meshes) triangles += m.triangles.size();
-    const size_t lights = s.quad_lights.size() + s.point_lights.size() + s.directional_lights.size();
-    std::printf("%s: ok: %dx%d, %zu materials, %zu triangles, %zu spheres, %zu lights; %s, %d spp\n",
-                input.scene.c_str(), s.camera.width, s.camera.height, s.materials.size(), triangles,
-                s.spheres.size(), lights, settings_to_json(in.settings)["integrator"].get<std::string>().c_str(),
-                in.settings.spp);
+    const size_t lights =
+        s.quad_lights.size() + s.point_lights.size() + s.directional_lights.size();
+    std::printf(
+        "%s: ok: %dx%d, %zu materials, %zu triangles, %zu spheres, %zu lights; %s, %d spp\n",
+        input.scene.c_str(), s.camera.width, s.camera.height, s.materials.size(), triangles,
+        s.spheres.size(), lights,
+        settings_to_json(in.settings)["integrator"].get<std::string>().c_str(), in.settings.spp);
     return kOk;
 }
 
@@ -33,11 +35,13 @@ int run_validate(const SceneInput& input) {
 
 void add_validate_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<SceneInput>();
-    CLI::App* cmd = app.add_subcommand("validate", "Check a scene and its settings without rendering");
+    CLI::App* cmd =
+        app.add_subcommand("validate", "Check a scene and its settings without rendering");
     cmd->add_option("scene", opt->scene, "Scene file (.test or .json)")->required();
     cmd->add_option("--settings", opt->settings_file, "JSON settings file");
     cmd->add_option("--set", opt->assignments, "Override a setting: key=value (repeatable)");
-    cmd->callback([opt, &exit_code] { exit_code = run_guarded([&] { return run_validate(*opt); }); });
+    cmd->callback(
+        [opt, &exit_code] { exit_code = run_guarded([&] { return run_validate(*opt); }); });
 }
 
 }  // namespace mist::cli

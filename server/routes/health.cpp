@@ -15,12 +15,14 @@ void register_health_routes(HttpServer& s) {
     });
     http.Get("/metrics", [&s](const httplib::Request&, httplib::Response& res) {
         res.status = 200;
-        res.set_content(s.metrics().render(s.jobs().queue_depth(), s.jobs().running_jobs(), size_t(s.event_streams().load())),
+        res.set_content(s.metrics().render(s.jobs().queue_depth(), s.jobs().running_jobs(),
+                                           size_t(s.event_streams().load())),
                         "text/plain; version=0.0.4; charset=utf-8");
     });
     http.Get("/v1/schema", [](const httplib::Request&, httplib::Response& res) {
-        send_json(res, 200, {{"scene", nlohmann::json::parse(kSceneSchemaJson)},
-                             {"settings", nlohmann::json::parse(kSettingsSchemaJson)}});
+        send_json(res, 200,
+                  {{"scene", nlohmann::json::parse(kSceneSchemaJson)},
+                   {"settings", nlohmann::json::parse(kSettingsSchemaJson)}});
     });
 }
 

@@ -27,11 +27,14 @@ json validation_summary(const JobRequest& r) {
     size_t triangles = 0;
     for (const MeshDesc& m : r.desc.meshes) triangles += m.triangles.size();
     return {{"valid", true},
-            {"summary", {{"width", r.desc.camera.width}, {"height", r.desc.camera.height},
-                         {"materials", r.desc.materials.size()}, {"triangles", triangles},
-                         {"spheres", r.desc.spheres.size()},
-                         {"lights", r.desc.quad_lights.size() + r.desc.point_lights.size() +
-                                        r.desc.directional_lights.size()}}},
+            {"summary",
+             {{"width", r.desc.camera.width},
+              {"height", r.desc.camera.height},
+              {"materials", r.desc.materials.size()},
+              {"triangles", triangles},
+              {"spheres", r.desc.spheres.size()},
+              {"lights", r.desc.quad_lights.size() + r.desc.point_lights.size() +
+                             r.desc.directional_lights.size()}}},
             {"settings", settings_to_json(r.settings)}};
 }
 
@@ -39,7 +42,8 @@ void submit(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
     const std::optional<json> body = json_body(req, res);
     if (!body) return;
     const std::string key = req.get_header_value("Idempotency-Key");
-    if (key.size() > 200) return send_error(res, 400, "bad_request", "Idempotency-Key is longer than 200 characters");
+    if (key.size() > 200)
+        return send_error(res, 400, "bad_request", "Idempotency-Key is longer than 200 characters");
     try {
         const JobService::Submitted sub = s.jobs().submit(*body, req.body, key);
         const std::string location = "/v1/jobs/" + std::to_string(sub.job.id);
@@ -51,8 +55,9 @@ void submit(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
         send_input_error(res, e);
     } catch (const QueueFull& e) {
         res.set_header("Retry-After", "10");
-        send_error(res, 429, "queue_full", std::string(e.what()) + " (" + std::to_string(s.config().max_queue) +
-                                               " jobs); retry later");
+        send_error(res, 429, "queue_full",
+                   std::string(e.what()) + " (" + std::to_string(s.config().max_queue) +
+                       " jobs); retry later");
     } catch (const IdempotencyConflict& e) {
         send_error(res, 422, "idempotency_conflict", e.what());
     }
@@ -66,12 +71,14 @@ void image(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
     const std::string type = file.ends_with(".exr") ? "image/x-exr" : "image/png";
     if (file == "preview.png") {
         if (!std::filesystem::exists(s.jobs().job_dir(*id) / file))
-            return send_error(res, 404, "not_ready", "no preview yet: the first pass has not finished");
+            return send_error(res, 404, "not_ready",
+                              "no preview yet: the first pass has not finished");
         return serve_file(s.jobs().job_dir(*id) / file, type, res);
     }
     if (job->status != JobStatus::Succeeded)
-        return send_error(res, 409, "not_ready", "the job is " + std::string(to_string(job->status)) +
-                                                     "; images exist once it has succeeded");
+        return send_error(res, 409, "not_ready",
+                          "the job is " + std::string(to_string(job->status)) +
+                              "; images exist once it has succeeded");
     serve_file(s.jobs().job_dir(*id) / file, type, res);
 }
 
@@ -85,7 +92,8 @@ void events(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
         --s.event_streams();
         res.set_header("Retry-After", "5");
         return send_error(res, 429, "too_many_streams",
-                          "too many open event streams (" + std::to_string(s.config().max_event_streams) +
+                          "too many open event streams (" +
+                              std::to_string(s.config().max_event_streams) +
                               "); poll GET /v1/jobs/{id} instead");
     }
     struct StreamState {
@@ -118,7 +126,8 @@ void events(HttpServer& s, const httplib::Request& req, httplib::Response& res) 
                 state->spp = job->spp_done;
                 out += "event: progress\ndata: " + resource["progress"].dump() + "\n\n";
             }
-            if (out.empty() && ++state->idle_ticks >= 75) {  // a comment every ~15 s keeps proxies open
+            if (out.empty() &&
+                ++state->idle_ticks >= 75) {  // a comment every ~15 s keeps proxies open
                 out = ": keep-alive\n\n";
                 state->idle_ticks = 0;
             }
@@ -157,19 +166,22 @@ void register_job_routes(HttpServer& s) {
         try {
             SceneJsonOptions options;
             options.base_dir = s.config().scenes_dir;
-            send_json(res, 200, validation_summary(parse_job_request(*body, options, s.config().limits)));
+            send_json(res, 200,
+                      validation_summary(parse_job_request(*body, options, s.config().limits)));
         } catch (const InputError& e) {
             send_input_error(res, e);
         }
     });
-    http.Post("/v1/jobs", [&s](const httplib::Request& req, httplib::Response& res) { submit(s, req, res); });
+    http.Post("/v1/jobs",
+              [&s](const httplib::Request& req, httplib::Response& res) { submit(s, req, res); });
     http.Get("/v1/jobs", [&s](const httplib::Request& req, httplib::Response& res) {
         JobListQuery q;
         if (req.has_param("status")) {
             q.status = job_status_from_string(req.get_param_value("status"));
             if (!q.status)
-                return send_error(res, 400, "bad_request",
-                                  "status must be one of queued, running, succeeded, failed, canceled", "status");
+                return send_error(
+                    res, 400, "bad_request",
+                    "status must be one of queued, running, succeeded, failed, canceled", "status");
         }
         try {
             if (req.has_param("limit")) q.limit = std::stoi(req.get_param_value("limit"));
@@ -177,13 +189,15 @@ void register_job_routes(HttpServer& s) {
         } catch (const std::exception&) {
             return send_error(res, 400, "bad_request", "limit and before must be integers");
         }
-        if (q.limit < 1 || q.limit > 500) return send_error(res, 400, "bad_request", "limit must be in [1, 500]", "limit");
+        if (q.limit < 1 || q.limit > 500)
+            return send_error(res, 400, "bad_request", "limit must be in [1, 500]", "limit");
         const std::vector<JobRecord> jobs = s.jobs().list(q);
         json list = json::array();
         for (const JobRecord& j : jobs) list.push_back(job_json(j));
         json body = {{"jobs", list}};
         if (int(jobs.size()) == q.limit) {
-            std::string next = "/v1/jobs?limit=" + std::to_string(q.limit) + "&before=" + std::to_string(jobs.back().id);
+            std::string next = "/v1/jobs?limit=" + std::to_string(q.limit) +
+                               "&before=" + std::to_string(jobs.back().id);
             if (q.status) next += "&status=" + std::string(to_string(*q.status));
             body["next"] = next;
         }
@@ -196,20 +210,26 @@ void register_job_routes(HttpServer& s) {
     });
     http.Get(R"(/v1/jobs/(\d+)/(image\.exr|image\.png|preview\.png))",
              [&s](const httplib::Request& req, httplib::Response& res) { image(s, req, res); });
-    http.Get(R"(/v1/jobs/(\d+)/events)", [&s](const httplib::Request& req, httplib::Response& res) { events(s, req, res); });
-    http.Post(R"(/v1/jobs/(\d+):cancel)", [&s](const httplib::Request& req, httplib::Response& res) {
-        const auto id = job_id(req);
-        if (!id) return not_found(res, "job");
-        cancel_job(s, *id, res, kKindRender);
-    });
+    http.Get(R"(/v1/jobs/(\d+)/events)",
+             [&s](const httplib::Request& req, httplib::Response& res) { events(s, req, res); });
+    http.Post(R"(/v1/jobs/(\d+):cancel)",
+              [&s](const httplib::Request& req, httplib::Response& res) {
+                  const auto id = job_id(req);
+                  if (!id) return not_found(res, "job");
+                  cancel_job(s, *id, res, kKindRender);
+              });
     http.Delete(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
         const auto id = job_id(req);
         if (!find_job(s, id, kKindRender)) return not_found(res, "job");
         switch (s.jobs().remove(*id)) {
-            case JobService::Outcome::NotFound: return not_found(res, "job");
+            case JobService::Outcome::NotFound:
+                return not_found(res, "job");
             case JobService::Outcome::Conflict:
-                return send_error(res, 409, "conflict", "the job has not finished; cancel it first");
-            case JobService::Outcome::Ok: res.status = 204; return;
+                return send_error(res, 409, "conflict",
+                                  "the job has not finished; cancel it first");
+            case JobService::Outcome::Ok:
+                res.status = 204;
+                return;
         }
     });
 }

@@ -40,7 +40,8 @@ ComparisonRequest course_request(const char* file, int width, const char* strate
 // suffices. Squared errors are heavy-tailed at low spp (rare light hits), which costs power:
 // the sizes below were chosen for power (many pixels, spp past the firefly regime), the
 // threshold stays kPairedZ.
-double paired_z(const ComparisonResult& r, const StrategyResult& worse, const StrategyResult& better) {
+double paired_z(const ComparisonResult& r, const StrategyResult& worse,
+                const StrategyResult& better) {
     double sum = 0, sum2 = 0;
     const double n = double(r.width) * r.height;
     for (int y = 0; y < r.height; ++y)
@@ -66,21 +67,24 @@ TEST(ComparisonImage, CosineBeatsUniformOnDiffuseCornellBox) {
     const StrategyResult& u = find(r, "uniform");
     const StrategyResult& c = find(r, "cosine");
     const double z = paired_z(r, u, c);
-    std::printf("cornellSimple 64px 256spp: relMSE uniform %.4g cosine %.4g, paired z %.2f (%.2f s)\n",
-                u.metrics.relmse, c.metrics.relmse, z, test::seconds_since(t0));
+    std::printf(
+        "cornellSimple 64px 256spp: relMSE uniform %.4g cosine %.4g, paired z %.2f (%.2f s)\n",
+        u.metrics.relmse, c.metrics.relmse, z, test::seconds_since(t0));
     EXPECT_LT(c.metrics.relmse, u.metrics.relmse);
     EXPECT_GT(z, kPairedZ);
 }
 
 TEST(ComparisonImage, MisBeatsNeeAndBrdfOnVeachScene) {
     const auto t0 = std::chrono::steady_clock::now();
-    const ComparisonResult r = run_comparison(course_request("hw4/mis.test", 96, "brdf,nee,mis", 64, 256));
+    const ComparisonResult r =
+        run_comparison(course_request("hw4/mis.test", 96, "brdf,nee,mis", 64, 256));
     const StrategyResult& b = find(r, "brdf");
     const StrategyResult& n = find(r, "nee");
     const StrategyResult& m = find(r, "mis");
     const double zb = paired_z(r, b, m), zn = paired_z(r, n, m);
-    std::printf("mis.test 96px 64spp: relMSE brdf %.4g nee %.4g mis %.4g, paired z %.2f %.2f (%.2f s)\n",
-                b.metrics.relmse, n.metrics.relmse, m.metrics.relmse, zb, zn, test::seconds_since(t0));
+    std::printf(
+        "mis.test 96px 64spp: relMSE brdf %.4g nee %.4g mis %.4g, paired z %.2f %.2f (%.2f s)\n",
+        b.metrics.relmse, n.metrics.relmse, m.metrics.relmse, zb, zn, test::seconds_since(t0));
     EXPECT_LT(m.metrics.relmse, b.metrics.relmse);
     EXPECT_LT(m.metrics.relmse, n.metrics.relmse);
     EXPECT_GT(zb, kPairedZ);
@@ -102,7 +106,8 @@ TEST(ComparisonImage, MisIsWithinNoiseOfTheBetterTechniqueOnEveryVeachPlate) {
     for (int y = 0; y < r.height; ++y)
         for (int x = 0; x < r.width; ++x) {
             SurfaceHit hit;
-            if (!scene->intersect(scene->camera.generate_ray(float(x) + 0.5f, float(y) + 0.5f), hit, counters))
+            if (!scene->intersect(scene->camera.generate_ray(float(x) + 0.5f, float(y) + 0.5f), hit,
+                                  counters))
                 continue;
             if (hit.light >= 0 || hit.material >= req.scene.materials.size()) continue;
             const MaterialDesc& m = req.scene.materials[hit.material];
@@ -136,8 +141,10 @@ TEST(ComparisonImage, MisIsWithinNoiseOfTheBetterTechniqueOnEveryVeachPlate) {
         const double mean = sum / count, var = (sum2 - sum * sum / count) / (count - 1);
         const double z = var > 0 ? mean / std::sqrt(var / count) : 0.0;
         std::printf("plate %d (alpha %g, %d px): relMSE brdf %.4g nee %.4g mis-vs-%s z %.2f\n", k,
-                    roughness[k], int(count), sum_b / count, sum_n / count, better.strategy.name.c_str(), z);
-        EXPECT_LT(z, kPairedZ) << "MIS is significantly worse than " << better.strategy.name << " on plate " << k;
+                    roughness[k], int(count), sum_b / count, sum_n / count,
+                    better.strategy.name.c_str(), z);
+        EXPECT_LT(z, kPairedZ) << "MIS is significantly worse than " << better.strategy.name
+                               << " on plate " << k;
     }
 }
 
@@ -147,13 +154,14 @@ TEST(ComparisonImage, MisIsWithinNoiseOfTheBetterTechniqueOnEveryVeachPlate) {
 // ~40 hits per pixel: enough for the CLT, where at 256 spp a pixel would often see none.
 TEST(ComparisonImage, EveryPresetIsConsistentWithTheReference) {
     const auto t0 = std::chrono::steady_clock::now();
-    const ComparisonResult r = run_comparison(
-        course_request("hw3/cornellSimple.test", 16, "uniform,cosine,brdf,nee,mis-balance,mis", 4096, 8192));
+    const ComparisonResult r = run_comparison(course_request(
+        "hw3/cornellSimple.test", 16, "uniform,cosine,brdf,nee,mis-balance,mis", 4096, 8192));
     for (const StrategyResult& s : r.strategies) {
         ASSERT_TRUE(s.consistency);
-        std::printf("%-12s consistency %.4f (threshold %.4f, %zu tested, %zu untested) relMSE %.3g\n",
-                    s.strategy.name.c_str(), s.consistency->share(), s.consistency->threshold,
-                    s.consistency->tested, s.consistency->untested, s.metrics.relmse);
+        std::printf(
+            "%-12s consistency %.4f (threshold %.4f, %zu tested, %zu untested) relMSE %.3g\n",
+            s.strategy.name.c_str(), s.consistency->share(), s.consistency->threshold,
+            s.consistency->tested, s.consistency->untested, s.metrics.relmse);
         EXPECT_FALSE(s.consistency->biased()) << s.strategy.name;
         EXPECT_GT(s.consistency->tested, size_t(0.9 * r.width * r.height)) << s.strategy.name;
     }

@@ -161,7 +161,8 @@ TEST(ComparisonStrategies, UnknownOrRepeatedNamesAreInputErrors) {
         parse_strategies("uniform,cosin", "--strategies");
         FAIL() << "expected InputError";
     } catch (const InputError& e) {
-        EXPECT_NE(std::string(e.what()).find("did you mean 'cosine'"), std::string::npos) << e.what();
+        EXPECT_NE(std::string(e.what()).find("did you mean 'cosine'"), std::string::npos)
+            << e.what();
         EXPECT_NE(std::string(e.what()).find("--strategies"), std::string::npos) << e.what();
     }
     EXPECT_THROW(parse_strategies("mis,mis", "x"), InputError);
@@ -201,8 +202,9 @@ TEST(Comparison, ReportAndOutputs) {
     EXPECT_EQ(j["budget"]["spp"], 4);
     ASSERT_EQ(j["strategies"].size(), 3u);
     for (const json& s : j["strategies"]) {
-        for (const char* k : {"name", "settings", "spp", "seconds", "rays", "mse", "relmse", "smape",
-                              "mean_variance", "efficiency", "consistency", "convergence", "images"})
+        for (const char* k :
+             {"name", "settings", "spp", "seconds", "rays", "mse", "relmse", "smape",
+              "mean_variance", "efficiency", "consistency", "convergence", "images"})
             EXPECT_TRUE(s.contains(k)) << k;
         EXPECT_EQ(s["spp"], 4);
         EXPECT_TRUE(s["relmse"].is_number());
@@ -217,9 +219,9 @@ TEST(Comparison, ReportAndOutputs) {
     const fs::path dir = test::output_dir() / "comparison_outputs";
     fs::remove_all(dir);
     write_comparison_outputs(dir, r);
-    for (const char* f : {"report.json", "report.html", "grid.png", "convergence.svg", "reference.exr",
-                          "reference.png", "uniform.exr", "uniform.png", "uniform_error.png", "mis.exr",
-                          "mis_error.png", "cosine.png"})
+    for (const char* f : {"report.json", "report.html", "grid.png", "convergence.svg",
+                          "reference.exr", "reference.png", "uniform.exr", "uniform.png",
+                          "uniform_error.png", "mis.exr", "mis_error.png", "cosine.png"})
         EXPECT_TRUE(fs::exists(dir / f)) << f;
     const json parsed = json::parse(read_text(dir / "report.json"));
     EXPECT_EQ(parsed["strategies"].size(), 3u);
@@ -265,7 +267,8 @@ TEST(Comparison, WithoutReferenceTheErrorIsTheVarianceEstimate) {
     EXPECT_EQ(j["reference"]["source"], "none");
     EXPECT_TRUE(j["strategies"][0]["smape"].is_null());
     EXPECT_TRUE(j["strategies"][0]["consistency"].is_null());
-    EXPECT_NEAR(r.strategies[0].metrics.relmse, r.strategies[0].film.mean_relative_variance(), 1e-12);
+    EXPECT_NEAR(r.strategies[0].metrics.relmse, r.strategies[0].film.mean_relative_variance(),
+                1e-12);
 }
 
 TEST(Comparison, UploadedReferenceOfTheWrongSizeIsAnInputError) {

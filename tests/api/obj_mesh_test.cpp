@@ -21,8 +21,12 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-fs::path obj_dir() { return test::source_dir() / "tests" / "data" / "obj"; }
-fs::path data(const std::string& name) { return obj_dir() / name; }
+fs::path obj_dir() {
+    return test::source_dir() / "tests" / "data" / "obj";
+}
+fs::path data(const std::string& name) {
+    return obj_dir() / name;
+}
 
 Vec3f face_normal(const MeshDesc& m, size_t t) {
     const auto& tri = m.triangles.at(t);
@@ -54,7 +58,8 @@ TEST(ObjMesh, QuadFaceBecomesTwoTriangles) {
     ASSERT_EQ(m.triangles.size(), 2u);
     EXPECT_TRUE(m.normals.empty());
     EXPECT_TRUE(o.materials.empty());
-    EXPECT_EQ(m.triangle_materials, (std::vector<uint32_t>{ObjMesh::kNoMaterial, ObjMesh::kNoMaterial}));
+    EXPECT_EQ(m.triangle_materials,
+              (std::vector<uint32_t>{ObjMesh::kNoMaterial, ObjMesh::kNoMaterial}));
     EXPECT_NEAR(total_area(m), 1.0, 1e-6);
     // The face's counter-clockwise winding (normal +z) is kept by both triangles.
     for (size_t t = 0; t < 2; ++t) {
@@ -108,16 +113,16 @@ TEST(ObjMesh, MtlMaterialsAndPerFaceIds) {
     const MaterialDesc &red = o.materials[0], &shiny = o.materials[1], &lamp = o.materials[2];
     EXPECT_EQ(red.name, "red");
     EXPECT_EQ(red.brdf, BrdfKind::Phong);
-    EXPECT_EQ(red.diffuse, (Rgb{0.8f, 0.1f, 0.1f}));       // Kd
-    EXPECT_EQ(red.specular, (Rgb{0, 0, 0}));               // Ks
+    EXPECT_EQ(red.diffuse, (Rgb{0.8f, 0.1f, 0.1f}));  // Kd
+    EXPECT_EQ(red.specular, (Rgb{0, 0, 0}));          // Ks
     EXPECT_EQ(red.emission, (Rgb{0, 0, 0}));
-    EXPECT_EQ(red.ambient, (Rgb{0, 0, 0}));                // not the course's 0.2
+    EXPECT_EQ(red.ambient, (Rgb{0, 0, 0}));  // not the course's 0.2
     EXPECT_EQ(shiny.name, "shiny");
     EXPECT_EQ(shiny.diffuse, (Rgb{0.1f, 0.2f, 0.3f}));
     EXPECT_EQ(shiny.specular, (Rgb{0.5f, 0.625f, 0.75f}));
-    EXPECT_EQ(shiny.shininess, 64.0f);                     // Ns
+    EXPECT_EQ(shiny.shininess, 64.0f);  // Ns
     EXPECT_EQ(lamp.name, "lamp");
-    EXPECT_EQ(lamp.emission, (Rgb{5, 4, 3}));              // Ke
+    EXPECT_EQ(lamp.emission, (Rgb{5, 4, 3}));  // Ke
     EXPECT_EQ(lamp.diffuse, (Rgb{0, 0, 0}));
     for (const MaterialDesc& m : o.materials) EXPECT_GT(m.shininess, 0) << m.name;
     // The face before any usemtl has no material; then red, shiny, lamp.
@@ -145,7 +150,8 @@ TEST(ObjMesh, QuadFaceWithOutOfRangeIndexIsAnError) {
     // file loads with its other faces and the broken one silently missing.
     try {
         const ObjMesh o = load_obj_mesh(data("bad_quad_index.obj"));
-        ADD_FAILURE() << "loaded with " << o.mesh.triangles.size() << " triangles (the file has 1 + a quad)";
+        ADD_FAILURE() << "loaded with " << o.mesh.triangles.size()
+                      << " triangles (the file has 1 + a quad)";
     } catch (const std::runtime_error& e) {
         EXPECT_NE(std::string(e.what()).find("missing vertex"), std::string::npos) << e.what();
     }
@@ -184,15 +190,18 @@ std::string describe(const std::vector<Diagnostic>& errors) {
     return s;
 }
 
-bool has_error(const std::vector<Diagnostic>& errors, const std::string& pointer, const std::string& substring) {
+bool has_error(const std::vector<Diagnostic>& errors, const std::string& pointer,
+               const std::string& substring) {
     for (const Diagnostic& d : errors)
         if (d.location == pointer && d.message.find(substring) != std::string::npos) return true;
     return false;
 }
 
 TEST(ObjMesh, JsonObjMaterialsJoinTheScene) {
-    const JsonScene s = parse_scene_json(
-        doc_with({{"type", "obj"}, {"file", "all_materials.obj"}, {"transform", {{{"translate", {0, 0, 2}}}}}}), options());
+    const JsonScene s = parse_scene_json(doc_with({{"type", "obj"},
+                                                   {"file", "all_materials.obj"},
+                                                   {"transform", {{{"translate", {0, 0, 2}}}}}}),
+                                         options());
     // grey + the MTL file's three, numbered in name order (scene_json.h)
     ASSERT_EQ(s.scene.materials.size(), 4u);
     EXPECT_EQ(s.scene.materials[0].name, "all_materials.obj:lamp");
@@ -208,45 +217,55 @@ TEST(ObjMesh, JsonObjMaterialsJoinTheScene) {
 }
 
 TEST(ObjMesh, JsonFacesWithoutMaterialUseTheFallback) {
-    const JsonScene s =
-        parse_scene_json(doc_with({{"type", "obj"}, {"file", "materials.obj"}, {"material", "grey"}}), options());
+    const JsonScene s = parse_scene_json(
+        doc_with({{"type", "obj"}, {"file", "materials.obj"}, {"material", "grey"}}), options());
     ASSERT_EQ(s.scene.meshes.size(), 1u);
     ASSERT_EQ(s.scene.materials.size(), 4u);
     // Materials are numbered in name order: map each triangle's material back to its name.
     std::vector<std::string> names;
-    for (uint32_t t : s.scene.meshes[0].triangle_materials) names.push_back(s.scene.materials.at(t).name);
+    for (uint32_t t : s.scene.meshes[0].triangle_materials)
+        names.push_back(s.scene.materials.at(t).name);
     ASSERT_EQ(names.size(), 4u);
     EXPECT_EQ(names[0], "grey");  // the face without a material
     for (size_t k = 1; k < 4; ++k) EXPECT_EQ(names[k].rfind("materials.obj:", 0), 0u) << names[k];
-    EXPECT_EQ(s.scene.materials.at(s.scene.meshes[0].triangle_materials[3]).emission, (Rgb{5, 4, 3}));
+    EXPECT_EQ(s.scene.materials.at(s.scene.meshes[0].triangle_materials[3]).emission,
+              (Rgb{5, 4, 3}));
     EXPECT_NO_THROW(build_scene(s.scene));
 }
 
 TEST(ObjMesh, JsonFacesWithoutMaterialAndNoFallbackIsAnError) {
-    const std::vector<Diagnostic> errors = errors_of(doc_with({{"type", "obj"}, {"file", "materials.obj"}}));
-    EXPECT_TRUE(has_error(errors, "/objects/0/material", "is required: materials.obj has faces without a material"))
+    const std::vector<Diagnostic> errors =
+        errors_of(doc_with({{"type", "obj"}, {"file", "materials.obj"}}));
+    EXPECT_TRUE(has_error(errors, "/objects/0/material",
+                          "is required: materials.obj has faces without a material"))
         << describe(errors);
-    const std::vector<Diagnostic> quad = errors_of(doc_with({{"type", "obj"}, {"file", "quad.obj"}}));
+    const std::vector<Diagnostic> quad =
+        errors_of(doc_with({{"type", "obj"}, {"file", "quad.obj"}}));
     EXPECT_TRUE(has_error(quad, "/objects/0/material", "is required")) << describe(quad);
 }
 
 TEST(ObjMesh, JsonObjMaterialsFalseUsesTheFallbackEverywhere) {
-    const JsonScene s = parse_scene_json(
-        doc_with({{"type", "obj"}, {"file", "all_materials.obj"}, {"material", "grey"}, {"obj_materials", false}}),
-        options());
+    const JsonScene s = parse_scene_json(doc_with({{"type", "obj"},
+                                                   {"file", "all_materials.obj"},
+                                                   {"material", "grey"},
+                                                   {"obj_materials", false}}),
+                                         options());
     ASSERT_EQ(s.scene.meshes.size(), 1u);
-    for (uint32_t t : s.scene.meshes[0].triangle_materials) EXPECT_EQ(s.scene.materials.at(t).name, "grey");
+    for (uint32_t t : s.scene.meshes[0].triangle_materials)
+        EXPECT_EQ(s.scene.materials.at(t).name, "grey");
     EXPECT_EQ(s.scene.meshes[0].triangle_materials.size(), 2u);
 
-    const std::vector<Diagnostic> errors =
-        errors_of(doc_with({{"type", "obj"}, {"file", "all_materials.obj"}, {"obj_materials", false}}));
+    const std::vector<Diagnostic> errors = errors_of(
+        doc_with({{"type", "obj"}, {"file", "all_materials.obj"}, {"obj_materials", false}}));
     EXPECT_TRUE(has_error(errors, "/objects/0/material", "is required")) << describe(errors);
 }
 
 TEST(ObjMesh, JsonObjNormalsFollowTheTransform) {
     // Rotating 90 degrees about +x takes the crease's +z normal to -y and its +y normal to +z.
     const JsonScene s = parse_scene_json(
-        doc_with({{"type", "obj"}, {"file", "crease.obj"}, {"material", "grey"},
+        doc_with({{"type", "obj"},
+                  {"file", "crease.obj"},
+                  {"material", "grey"},
                   {"transform", {{{"rotate", {{"axis", {1, 0, 0}}, {"degrees", 90}}}}}}}),
         options());
     ASSERT_EQ(s.scene.meshes.size(), 1u);
@@ -263,16 +282,27 @@ TEST(ObjMesh, JsonObjNormalsFollowTheTransform) {
 }
 
 TEST(ObjMesh, JsonBadObjFilesAreLocated) {
-    const std::vector<Diagnostic> missing = errors_of(doc_with({{"type", "obj"}, {"file", "bunny.obj"}, {"material", "grey"}}));
-    EXPECT_TRUE(has_error(missing, "/objects/0/file", "file not found: bunny.obj")) << describe(missing);
-    const std::vector<Diagnostic> garbage = errors_of(doc_with({{"type", "obj"}, {"file", "garbage.obj"}, {"material", "grey"}}));
-    EXPECT_TRUE(has_error(garbage, "/objects/0/file", "garbage.obj: OBJ file has no faces")) << describe(garbage);
-    const std::vector<Diagnostic> bad = errors_of(doc_with({{"type", "obj"}, {"file", "bad_index.obj"}, {"material", "grey"}}));
-    EXPECT_TRUE(has_error(bad, "/objects/0/file", "bad_index.obj: face refers to a missing vertex")) << describe(bad);
-    const std::vector<Diagnostic> fallback = errors_of(doc_with({{"type", "obj"}, {"file", "quad.obj"}, {"material", "gray"}}));
-    EXPECT_TRUE(has_error(fallback, "/objects/0/material", "unknown material 'gray'; did you mean 'grey'?")) << describe(fallback);
-    const std::vector<Diagnostic> typo = errors_of(doc_with({{"type", "obj"}, {"file", "quad.obj"}, {"material", "grey"}, {"obj_material", true}}));
-    EXPECT_TRUE(has_error(typo, "/objects/0/obj_material", "did you mean 'obj_materials'?")) << describe(typo);
+    const std::vector<Diagnostic> missing =
+        errors_of(doc_with({{"type", "obj"}, {"file", "bunny.obj"}, {"material", "grey"}}));
+    EXPECT_TRUE(has_error(missing, "/objects/0/file", "file not found: bunny.obj"))
+        << describe(missing);
+    const std::vector<Diagnostic> garbage =
+        errors_of(doc_with({{"type", "obj"}, {"file", "garbage.obj"}, {"material", "grey"}}));
+    EXPECT_TRUE(has_error(garbage, "/objects/0/file", "garbage.obj: OBJ file has no faces"))
+        << describe(garbage);
+    const std::vector<Diagnostic> bad =
+        errors_of(doc_with({{"type", "obj"}, {"file", "bad_index.obj"}, {"material", "grey"}}));
+    EXPECT_TRUE(has_error(bad, "/objects/0/file", "bad_index.obj: face refers to a missing vertex"))
+        << describe(bad);
+    const std::vector<Diagnostic> fallback =
+        errors_of(doc_with({{"type", "obj"}, {"file", "quad.obj"}, {"material", "gray"}}));
+    EXPECT_TRUE(
+        has_error(fallback, "/objects/0/material", "unknown material 'gray'; did you mean 'grey'?"))
+        << describe(fallback);
+    const std::vector<Diagnostic> typo = errors_of(doc_with(
+        {{"type", "obj"}, {"file", "quad.obj"}, {"material", "grey"}, {"obj_material", true}}));
+    EXPECT_TRUE(has_error(typo, "/objects/0/obj_material", "did you mean 'obj_materials'?"))
+        << describe(typo);
 }
 
 }  // namespace

@@ -19,7 +19,9 @@ namespace {
 
 namespace fs = std::filesystem;
 
-fs::path obj_dir() { return test::source_dir() / "tests" / "data" / "obj"; }
+fs::path obj_dir() {
+    return test::source_dir() / "tests" / "data" / "obj";
+}
 
 void write_file(const fs::path& p, const std::string& text) {
     fs::create_directories(p.parent_path());
@@ -31,7 +33,7 @@ void write_file(const fs::path& p, const std::string& text) {
 ///              dir_out -> ../outside, dir_in -> sub, sibling.obj -> ../base2/evil.obj}
 ///   root/outside/secret.obj, root/base2/evil.obj
 class SceneFiles : public ::testing::Test {
-protected:
+  protected:
     void SetUp() override {
         root = test::output_dir() / "scene_files_test" /
                ::testing::UnitTest::GetInstance()->current_test_info()->name();
@@ -54,7 +56,9 @@ protected:
         fs::remove_all(root, ec);
     }
 
-    std::optional<fs::path> resolve(const std::string& ref) { return resolve_scene_file(base, ref, why); }
+    std::optional<fs::path> resolve(const std::string& ref) {
+        return resolve_scene_file(base, ref, why);
+    }
 
     fs::path root, base;
     std::string why;
@@ -97,7 +101,8 @@ TEST_F(SceneFiles, AbsolutePathsAreRejected) {
 }
 
 TEST_F(SceneFiles, DotDotIsRejected) {
-    for (const std::string ref : {"../outside/secret.obj", "sub/../a.obj", "..", "sub/..", "./../base/a.obj"}) {
+    for (const std::string ref :
+         {"../outside/secret.obj", "sub/../a.obj", "..", "sub/..", "./../base/a.obj"}) {
         SCOPED_TRACE(ref);
         EXPECT_FALSE(resolve(ref).has_value());
         EXPECT_EQ(why, "must not leave the scene folder ('..' in '" + ref + "')");
@@ -108,7 +113,8 @@ TEST_F(SceneFiles, DotDotIsRejected) {
 }
 
 TEST_F(SceneFiles, SymlinksLeadingOutsideAreRejected) {
-    for (const std::string ref : {"link_out.obj", "link_out_absolute.obj", "dir_out/secret.obj", "sibling.obj"}) {
+    for (const std::string ref :
+         {"link_out.obj", "link_out_absolute.obj", "dir_out/secret.obj", "sibling.obj"}) {
         SCOPED_TRACE(ref);
         EXPECT_FALSE(resolve(ref).has_value());
         EXPECT_EQ(why, "must not leave the scene folder (a link in '" + ref + "' leads outside)");
@@ -151,7 +157,8 @@ TEST_F(SceneFiles, ResolvesTheCommittedTestData) {
 // ---- load_scene_file ----
 
 TEST_F(SceneFiles, LoadSceneFileByExtension) {
-    const LoadedScene j = load_scene_file(test::source_dir() / "tests" / "data" / "json" / "scene_with_obj.json");
+    const LoadedScene j =
+        load_scene_file(test::source_dir() / "tests" / "data" / "json" / "scene_with_obj.json");
     EXPECT_EQ(j.scene.meshes.size(), 1u);
     EXPECT_EQ(j.settings.size(), 2u);
     EXPECT_NO_THROW(build_scene(j.scene));

@@ -17,7 +17,9 @@ inline std::string str(Vec3f v) {
     s << "(" << v.x << ", " << v.y << ", " << v.z << ")";
     return s.str();
 }
-inline std::string str(Rgb c) { return str(Vec3f{c.r, c.g, c.b}); }
+inline std::string str(Rgb c) {
+    return str(Vec3f{c.r, c.g, c.b});
+}
 
 inline bool same_material(MaterialDesc a, MaterialDesc b) {
     a.name.clear();
@@ -28,13 +30,15 @@ inline bool same_material(MaterialDesc a, MaterialDesc b) {
 inline std::string str(const MaterialDesc& m) {
     std::ostringstream s;
     s.precision(9);
-    s << (m.brdf == BrdfKind::Ggx ? "ggx" : "phong") << " kd" << str(m.diffuse) << " ks" << str(m.specular)
-      << " s=" << m.shininess << " alpha=" << m.roughness << " e" << str(m.emission) << " ka" << str(m.ambient);
+    s << (m.brdf == BrdfKind::Ggx ? "ggx" : "phong") << " kd" << str(m.diffuse) << " ks"
+      << str(m.specular) << " s=" << m.shininess << " alpha=" << m.roughness << " e"
+      << str(m.emission) << " ka" << str(m.ambient);
     return s.str();
 }
 
 /// Every difference between `a` and `b` (at most `limit`, then a count), empty when equal.
-inline std::vector<std::string> scene_differences(const SceneDesc& a, const SceneDesc& b, size_t limit = 12) {
+inline std::vector<std::string> scene_differences(const SceneDesc& a, const SceneDesc& b,
+                                                  size_t limit = 12) {
     std::vector<std::string> out;
     size_t total = 0;
     auto diff = [&](const std::string& what) {
@@ -72,7 +76,8 @@ inline std::vector<std::string> scene_differences(const SceneDesc& a, const Scen
     if (count("materials", a.materials.size(), b.materials.size()))
         for (size_t i = 0; i < a.materials.size(); ++i)
             if (!same_material(a.materials[i], b.materials[i]))
-                diff("materials[" + std::to_string(i) + "]: " + str(a.materials[i]) + " vs " + str(b.materials[i]));
+                diff("materials[" + std::to_string(i) + "]: " + str(a.materials[i]) + " vs " +
+                     str(b.materials[i]));
 
     if (count("meshes", a.meshes.size(), b.meshes.size()))
         for (size_t i = 0; i < a.meshes.size(); ++i) {
@@ -80,17 +85,20 @@ inline std::vector<std::string> scene_differences(const SceneDesc& a, const Scen
             const std::string p = "meshes[" + std::to_string(i) + "]";
             if (count(p + ".positions", ma.positions.size(), mb.positions.size()))
                 for (size_t k = 0; k < ma.positions.size(); ++k)
-                    vec(p + ".positions[" + std::to_string(k) + "]", ma.positions[k], mb.positions[k]);
+                    vec(p + ".positions[" + std::to_string(k) + "]", ma.positions[k],
+                        mb.positions[k]);
             if (count(p + ".normals", ma.normals.size(), mb.normals.size()))
                 for (size_t k = 0; k < ma.normals.size(); ++k)
                     vec(p + ".normals[" + std::to_string(k) + "]", ma.normals[k], mb.normals[k]);
             if (count(p + ".triangles", ma.triangles.size(), mb.triangles.size()))
                 for (size_t k = 0; k < ma.triangles.size(); ++k)
-                    if (ma.triangles[k] != mb.triangles[k]) diff(p + ".triangles[" + std::to_string(k) + "]");
-            if (count(p + ".triangle_materials", ma.triangle_materials.size(), mb.triangle_materials.size()))
+                    if (ma.triangles[k] != mb.triangles[k])
+                        diff(p + ".triangles[" + std::to_string(k) + "]");
+            if (count(p + ".triangle_materials", ma.triangle_materials.size(),
+                      mb.triangle_materials.size()))
                 for (size_t k = 0; k < ma.triangle_materials.size(); ++k)
-                    num(p + ".triangle_materials[" + std::to_string(k) + "]", ma.triangle_materials[k],
-                        mb.triangle_materials[k]);
+                    num(p + ".triangle_materials[" + std::to_string(k) + "]",
+                        ma.triangle_materials[k], mb.triangle_materials[k]);
         }
 
     if (count("spheres", a.spheres.size(), b.spheres.size()))
@@ -102,7 +110,8 @@ inline std::vector<std::string> scene_differences(const SceneDesc& a, const Scen
             num(p + ".material", sa.material, sb.material);
             for (int r = 0; r < 4; ++r)
                 for (int c = 0; c < 4; ++c)
-                    num(p + ".world_from_object[" + std::to_string(r) + "][" + std::to_string(c) + "]",
+                    num(p + ".world_from_object[" + std::to_string(r) + "][" + std::to_string(c) +
+                            "]",
                         sa.world_from_object.m[r][c], sb.world_from_object.m[r][c]);
         }
 
@@ -124,10 +133,13 @@ inline std::vector<std::string> scene_differences(const SceneDesc& a, const Scen
     if (count("directional_lights", a.directional_lights.size(), b.directional_lights.size()))
         for (size_t i = 0; i < a.directional_lights.size(); ++i) {
             const std::string p = "directional_lights[" + std::to_string(i) + "]";
-            vec(p + ".direction", a.directional_lights[i].direction, b.directional_lights[i].direction);
-            rgb(p + ".radiance", a.directional_lights[i].radiance, b.directional_lights[i].radiance);
+            vec(p + ".direction", a.directional_lights[i].direction,
+                b.directional_lights[i].direction);
+            rgb(p + ".radiance", a.directional_lights[i].radiance,
+                b.directional_lights[i].radiance);
         }
-    if (total > out.size()) out.push_back("... " + std::to_string(total - out.size()) + " more differences");
+    if (total > out.size())
+        out.push_back("... " + std::to_string(total - out.size()) + " more differences");
     return out;
 }
 

@@ -59,8 +59,9 @@ size_t differing_pixels(const Film& a, const Film& b, std::string& first) {
             const PixelStats &p = a.pixel(x, y), &q = b.pixel(x, y);
             if (p.count == q.count && p.mean == q.mean && p.m2 == q.m2) continue;
             if (n++ == 0)
-                first = "(" + std::to_string(x) + ", " + std::to_string(y) + "): mean " + test::str(p.mean) +
-                        " vs " + test::str(q.mean) + ", m2 " + test::str(p.m2) + " vs " + test::str(q.m2);
+                first = "(" + std::to_string(x) + ", " + std::to_string(y) + "): mean " +
+                        test::str(p.mean) + " vs " + test::str(q.mean) + ", m2 " + test::str(p.m2) +
+                        " vs " + test::str(q.m2);
         }
     return n;
 }
@@ -100,7 +101,8 @@ void check_round_trip(const std::string& name, const SceneDesc& scene,
 
     // (a) the same description and the same settings.
     const std::vector<std::string> diffs = test::scene_differences(scene, back.scene);
-    EXPECT_TRUE(diffs.empty()) << "SceneDesc differs after the round trip:\n" << test::join_differences(diffs);
+    EXPECT_TRUE(diffs.empty()) << "SceneDesc differs after the round trip:\n"
+                               << test::join_differences(diffs);
     RenderSettings settings_back;
     apply_settings(settings_back, back.settings);
     EXPECT_EQ(settings_to_json(settings_back), settings_to_json(settings));
@@ -121,9 +123,10 @@ void check_round_trip(const std::string& name, const SceneDesc& scene,
     EXPECT_GT(lit_pixels(fa), 0u) << "black render: the comparison would prove nothing";
     std::string first;
     const size_t bad = differing_pixels(fa, fb, first);
-    EXPECT_EQ(bad, 0u) << bad << " of " << fa.width() * fa.height() << " pixels differ; first " << first;
-    std::printf("[ round trip ] %-28s %8zu bytes of JSON, %4dx%-4d %.2f s\n", name.c_str(), text.size(), fa.width(),
-                fa.height(), seconds_since(t0));
+    EXPECT_EQ(bad, 0u) << bad << " of " << fa.width() * fa.height() << " pixels differ; first "
+                       << first;
+    std::printf("[ round trip ] %-28s %8zu bytes of JSON, %4dx%-4d %.2f s\n", name.c_str(),
+                text.size(), fa.width(), fa.height(), seconds_since(t0));
 }
 
 TEST(SceneJsonRoundTrip, CourseScenesConvertExactlyAndRenderIdentically) {
@@ -133,8 +136,8 @@ TEST(SceneJsonRoundTrip, CourseScenesConvertExactlyAndRenderIdentically) {
     for (const fs::path& file : files) {
         SCOPED_TRACE(file.string());
         const Cse168Scene course = read_cse168_file(file);
-        check_round_trip(file.parent_path().filename().string() + "/" + file.filename().string(), course.scene,
-                         course.settings);
+        check_round_trip(file.parent_path().filename().string() + "/" + file.filename().string(),
+                         course.scene, course.settings);
     }
     std::printf("[ round trip ] %zu course scenes in %.1f s\n", files.size(), seconds_since(t_all));
 }
@@ -144,7 +147,8 @@ TEST(SceneJsonRoundTrip, ProjectScenesConvertExactlyAndRenderIdentically) {
     std::vector<fs::path> files;
     if (fs::is_directory(dir))
         for (const auto& e : fs::directory_iterator(dir))
-            if (e.is_regular_file() && (e.path().extension() == ".test" || e.path().extension() == ".json"))
+            if (e.is_regular_file() &&
+                (e.path().extension() == ".test" || e.path().extension() == ".json"))
                 files.push_back(e.path());
     std::sort(files.begin(), files.end());
     if (files.empty()) GTEST_SKIP() << "no scenes/*.test or scenes/*.json";

@@ -29,7 +29,9 @@ namespace {
 using nlohmann::json;
 namespace fs = std::filesystem;
 
-fs::path obj_dir() { return test::source_dir() / "tests" / "data" / "obj"; }
+fs::path obj_dir() {
+    return test::source_dir() / "tests" / "data" / "obj";
+}
 
 SceneJsonOptions options() {
     SceneJsonOptions o;
@@ -39,10 +41,13 @@ SceneJsonOptions options() {
 }
 
 json camera_json() {
-    return {{"eye", {0, 0, 5}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}}, {"fovy", 45}, {"width", 64}, {"height", 48}};
+    return {{"eye", {0, 0, 5}}, {"look_at", {0, 0, 0}}, {"up", {0, 1, 0}},
+            {"fovy", 45},       {"width", 64},          {"height", 48}};
 }
 
-json minimal_doc() { return {{"version", 1}, {"camera", camera_json()}}; }
+json minimal_doc() {
+    return {{"version", 1}, {"camera", camera_json()}};
+}
 
 /// A document that uses every object and light type; the invalid cases below each break one thing.
 json full_doc() {
@@ -51,17 +56,32 @@ json full_doc() {
     doc["materials"] = {
         {"glass", {{"type", "ggx"}, {"ks", {0.04, 0.04, 0.04}}, {"roughness", 0.1}}},
         {"white", {{"type", "diffuse"}, {"kd", {0.8, 0.8, 0.8}}}},
-        {"shiny", {{"type", "phong"}, {"kd", {0.1, 0.2, 0.3}}, {"ks", {0.5, 0.5, 0.5}}, {"shininess", 50}}},
+        {"shiny",
+         {{"type", "phong"}, {"kd", {0.1, 0.2, 0.3}}, {"ks", {0.5, 0.5, 0.5}}, {"shininess", 50}}},
     };
     doc["objects"] = json::array({
         {{"type", "sphere"}, {"center", {0, 0, 0}}, {"radius", 1}, {"material", "glass"}},
-        {{"type", "mesh"}, {"vertices", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}}, {"triangles", {{0, 1, 2}}}, {"material", "white"}},
-        {{"type", "quad"}, {"corner", {-1, -1, -1}}, {"edge_ab", {2, 0, 0}}, {"edge_ac", {0, 0, 2}}, {"material", "shiny"}},
+        {{"type", "mesh"},
+         {"vertices", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}}},
+         {"triangles", {{0, 1, 2}}},
+         {"material", "white"}},
+        {{"type", "quad"},
+         {"corner", {-1, -1, -1}},
+         {"edge_ab", {2, 0, 0}},
+         {"edge_ac", {0, 0, 2}},
+         {"material", "shiny"}},
         {{"type", "obj"}, {"file", "quad.obj"}, {"material", "white"}},
     });
     doc["lights"] = json::array({
-        {{"type", "quad"}, {"corner", {-0.5, 2, -0.5}}, {"edge_ab", {1, 0, 0}}, {"edge_ac", {0, 0, 1}}, {"radiance", {5, 5, 5}}},
-        {{"type", "point"}, {"position", {0, 3, 0}}, {"intensity", {1, 1, 1}}, {"attenuation", {0, 0, 1}}},
+        {{"type", "quad"},
+         {"corner", {-0.5, 2, -0.5}},
+         {"edge_ab", {1, 0, 0}},
+         {"edge_ac", {0, 0, 1}},
+         {"radiance", {5, 5, 5}}},
+        {{"type", "point"},
+         {"position", {0, 3, 0}},
+         {"intensity", {1, 1, 1}},
+         {"attenuation", {0, 0, 1}}},
         {{"type", "directional"}, {"direction", {0, 1, 0}}, {"radiance", {0.5, 0.5, 0.5}}},
     });
     doc["settings"] = {{"spp", 4}, {"nee", "mis"}};
@@ -70,9 +90,13 @@ json full_doc() {
 
 /// Documents are built in C++ for brevity but read as the text parser types them (a literal 0
 /// is number_unsigned after json::parse, number_integer when built from an int).
-json as_parsed(const json& doc) { return json::parse(doc.dump()); }
+json as_parsed(const json& doc) {
+    return json::parse(doc.dump());
+}
 
-JsonScene parse(const json& doc) { return parse_scene_json(as_parsed(doc), options()); }
+JsonScene parse(const json& doc) {
+    return parse_scene_json(as_parsed(doc), options());
+}
 
 std::string describe(const std::vector<Diagnostic>& errors) {
     std::string s;
@@ -101,15 +125,17 @@ std::vector<Diagnostic> text_errors_of(const std::string& text) {
     return {};
 }
 
-bool has_error(const std::vector<Diagnostic>& errors, const std::string& pointer, const std::string& substring) {
+bool has_error(const std::vector<Diagnostic>& errors, const std::string& pointer,
+               const std::string& substring) {
     for (const Diagnostic& d : errors)
         if (d.location == pointer && d.message.find(substring) != std::string::npos) return true;
     return false;
 }
 
-#define EXPECT_HAS_ERROR(errors, pointer, substring)                                                    \
-    EXPECT_TRUE(has_error(errors, pointer, substring))                                                  \
-        << "expected " << (pointer) << ": ..." << (substring) << "...\ngot:\n" << describe(errors)
+#define EXPECT_HAS_ERROR(errors, pointer, substring)                           \
+    EXPECT_TRUE(has_error(errors, pointer, substring))                         \
+        << "expected " << (pointer) << ": ..." << (substring) << "...\ngot:\n" \
+        << describe(errors)
 
 uint32_t material_id(const SceneDesc& scene, const std::string& name) {
     for (size_t i = 0; i < scene.materials.size(); ++i)
@@ -127,7 +153,10 @@ void expect_near(Vec3f a, Vec3f b, float tol = 1e-6f) {
 json sphere_with_transform(json transform) {
     json doc = minimal_doc();
     doc["materials"] = {{"m", {{"type", "diffuse"}}}};
-    doc["objects"] = json::array({{{"type", "sphere"}, {"center", {0, 0, 0}}, {"radius", 1}, {"material", "m"},
+    doc["objects"] = json::array({{{"type", "sphere"},
+                                   {"center", {0, 0, 0}},
+                                   {"radius", 1},
+                                   {"material", "m"},
                                    {"transform", std::move(transform)}}});
     return doc;
 }
@@ -192,8 +221,16 @@ TEST(SceneJson, MaterialsByNameWithDefaults) {
     json doc = minimal_doc();
     doc["materials"] = {
         {"bare", {{"type", "diffuse"}}},
-        {"matte", {{"type", "diffuse"}, {"kd", {0.25, 0.5, 0.75}}, {"emission", {1, 2, 3}}, {"ambient", {0.1, 0.1, 0.1}}}},
-        {"plastic", {{"type", "phong"}, {"kd", {0.5, 0.5, 0.5}}, {"ks", {0.25, 0.25, 0.25}}, {"shininess", 40}}},
+        {"matte",
+         {{"type", "diffuse"},
+          {"kd", {0.25, 0.5, 0.75}},
+          {"emission", {1, 2, 3}},
+          {"ambient", {0.1, 0.1, 0.1}}}},
+        {"plastic",
+         {{"type", "phong"},
+          {"kd", {0.5, 0.5, 0.5}},
+          {"ks", {0.25, 0.25, 0.25}},
+          {"shininess", 40}}},
         {"metal", {{"type", "ggx"}, {"ks", {0.9, 0.6, 0.3}}, {"roughness", 0.125}}},
         {"phong_default", {{"type", "phong"}}},
         {"ggx_default", {{"type", "ggx"}}},
@@ -203,7 +240,8 @@ TEST(SceneJson, MaterialsByNameWithDefaults) {
     for (const MaterialDesc& m : s.scene.materials) {
         SCOPED_TRACE(m.name);
         if (m.name != "matte") {
-            EXPECT_EQ(m.ambient, (Rgb{0, 0, 0}));  // JSON's ambient default is 0, not the course's 0.2
+            EXPECT_EQ(m.ambient,
+                      (Rgb{0, 0, 0}));  // JSON's ambient default is 0, not the course's 0.2
             EXPECT_EQ(m.emission, (Rgb{0, 0, 0}));
         }
     }
@@ -242,8 +280,11 @@ TEST(SceneJson, MaterialsByNameWithDefaults) {
 
 TEST(SceneJson, SphereRefersToMaterialByName) {
     json doc = minimal_doc();
-    doc["materials"] = {{"a", {{"type", "diffuse"}}}, {"b", {{"type", "diffuse"}, {"kd", {1, 0, 0}}}}, {"c", {{"type", "diffuse"}}}};
-    doc["objects"] = json::array({{{"type", "sphere"}, {"center", {1, 2, 3}}, {"radius", 0.5}, {"material", "b"}}});
+    doc["materials"] = {{"a", {{"type", "diffuse"}}},
+                        {"b", {{"type", "diffuse"}, {"kd", {1, 0, 0}}}},
+                        {"c", {{"type", "diffuse"}}}};
+    doc["objects"] = json::array(
+        {{{"type", "sphere"}, {"center", {1, 2, 3}}, {"radius", 0.5}, {"material", "b"}}});
     const JsonScene s = parse(doc);
     ASSERT_EQ(s.scene.spheres.size(), 1u);
     const SphereDesc& sp = s.scene.spheres[0];
@@ -258,17 +299,20 @@ TEST(SceneJson, SphereRefersToMaterialByName) {
 
 TEST(SceneJson, TransformStepsApplyInTheOrderListed) {
     // Scale first, then translate: (1,0,0) -> (2,0,0) -> (3,0,0).
-    const Mat4 st = sphere_transform(json::array({{{"scale", {2, 2, 2}}}, {{"translate", {1, 0, 0}}}}));
+    const Mat4 st =
+        sphere_transform(json::array({{{"scale", {2, 2, 2}}}, {{"translate", {1, 0, 0}}}}));
     EXPECT_EQ(st.apply_point({1, 0, 0}), (Vec3f{3, 0, 0}));
     // Translate first, then scale: (1,0,0) -> (2,0,0) -> (4,0,0).
-    const Mat4 ts = sphere_transform(json::array({{{"translate", {1, 0, 0}}}, {{"scale", {2, 2, 2}}}}));
+    const Mat4 ts =
+        sphere_transform(json::array({{{"translate", {1, 0, 0}}}, {{"scale", {2, 2, 2}}}}));
     EXPECT_EQ(ts.apply_point({1, 0, 0}), (Vec3f{4, 0, 0}));
     // Rotate 90 degrees about +z (right-handed): +x -> +y; then translate.
-    const Mat4 rt = sphere_transform(
-        json::array({{{"rotate", {{"axis", {0, 0, 1}}, {"degrees", 90}}}}, {{"translate", {0, 0, 5}}}}));
+    const Mat4 rt = sphere_transform(json::array(
+        {{{"rotate", {{"axis", {0, 0, 1}}, {"degrees", 90}}}}, {{"translate", {0, 0, 5}}}}));
     expect_near(rt.apply_point({1, 0, 0}), {0, 1, 5});
     // The rotation axis need not be unit length.
-    const Mat4 r2 = sphere_transform(json::array({{{"rotate", {{"axis", {0, 0, 10}}, {"degrees", 90}}}}}));
+    const Mat4 r2 =
+        sphere_transform(json::array({{{"rotate", {{"axis", {0, 0, 10}}, {"degrees", 90}}}}}));
     expect_near(r2.apply_point({1, 0, 0}), {0, 1, 0});
     // An empty list is the identity.
     EXPECT_EQ(sphere_transform(json::array()).apply_point({1, 2, 3}), (Vec3f{1, 2, 3}));
@@ -281,7 +325,8 @@ TEST(SceneJson, MatrixStepIsRowMajor) {
         for (int c = 0; c < 4; ++c) EXPECT_EQ(m.m[r][c], rows[r][c].get<float>()) << r << "," << c;
     EXPECT_EQ(m.apply_point({1, 1, 1}), (Vec3f{6, 8, 10}));
     // Composed with the other steps in order: matrix first, then translate.
-    const Mat4 mt = sphere_transform(json::array({{{"matrix", rows}}, {{"translate", {-6, 0, 0}}}}));
+    const Mat4 mt =
+        sphere_transform(json::array({{{"matrix", rows}}, {{"translate", {-6, 0, 0}}}}));
     EXPECT_EQ(mt.apply_point({1, 1, 1}), (Vec3f{0, 8, 10}));
     // Translate first, then the matrix.
     const Mat4 tm = sphere_transform(json::array({{{"translate", {1, 0, 0}}}, {{"matrix", rows}}}));
@@ -292,12 +337,13 @@ TEST(SceneJson, InlineMeshWithNormalsAndTransform) {
     json doc = minimal_doc();
     doc["materials"] = {{"m", {{"type", "diffuse"}}}};
     const float s = 1.0f / std::sqrt(2.0f);
-    doc["objects"] = json::array({{{"type", "mesh"},
-                                   {"vertices", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}},
-                                   {"normals", {{0, 0, 1}, {0, 0, 2}, {s, s, 0}, {0, 1, 0}}},
-                                   {"triangles", {{0, 1, 2}, {1, 3, 2}}},
-                                   {"material", "m"},
-                                   {"transform", {{{"scale", {2, 1, 1}}}, {{"translate", {0, 0, 1}}}}}}});
+    doc["objects"] =
+        json::array({{{"type", "mesh"},
+                      {"vertices", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}},
+                      {"normals", {{0, 0, 1}, {0, 0, 2}, {s, s, 0}, {0, 1, 0}}},
+                      {"triangles", {{0, 1, 2}, {1, 3, 2}}},
+                      {"material", "m"},
+                      {"transform", {{{"scale", {2, 1, 1}}}, {{"translate", {0, 0, 1}}}}}}});
     const JsonScene sc = parse(doc);
     ASSERT_EQ(sc.scene.meshes.size(), 1u);
     const MeshDesc& m = sc.scene.meshes[0];
@@ -321,7 +367,8 @@ TEST(SceneJson, InlineMeshWithNormalsAndTransform) {
 
 TEST(SceneJson, MeshWithMaterialPalette) {
     json doc = minimal_doc();
-    doc["materials"] = {{"red", {{"type", "diffuse"}, {"kd", {1, 0, 0}}}}, {"green", {{"type", "diffuse"}, {"kd", {0, 1, 0}}}},
+    doc["materials"] = {{"red", {{"type", "diffuse"}, {"kd", {1, 0, 0}}}},
+                        {"green", {{"type", "diffuse"}, {"kd", {0, 1, 0}}}},
                         {"blue", {{"type", "diffuse"}, {"kd", {0, 0, 1}}}}};
     doc["objects"] = json::array({{{"type", "mesh"},
                                    {"vertices", {{0, 0, 0}, {1, 0, 0}, {0, 1, 0}, {1, 1, 0}}},
@@ -338,8 +385,12 @@ TEST(SceneJson, MeshWithMaterialPalette) {
 TEST(SceneJson, QuadObjectIsTwoTriangles) {
     json doc = minimal_doc();
     doc["materials"] = {{"m", {{"type", "diffuse"}}}};
-    doc["objects"] = json::array({{{"type", "quad"}, {"corner", {1, 2, 3}}, {"edge_ab", {2, 0, 0}}, {"edge_ac", {0, 0, 4}},
-                                   {"material", "m"}, {"transform", {{{"translate", {0, 1, 0}}}}}}});
+    doc["objects"] = json::array({{{"type", "quad"},
+                                   {"corner", {1, 2, 3}},
+                                   {"edge_ab", {2, 0, 0}},
+                                   {"edge_ac", {0, 0, 4}},
+                                   {"material", "m"},
+                                   {"transform", {{{"translate", {0, 1, 0}}}}}}});
     const JsonScene s = parse(doc);
     ASSERT_EQ(s.scene.meshes.size(), 1u);
     const MeshDesc& m = s.scene.meshes[0];
@@ -353,7 +404,8 @@ TEST(SceneJson, QuadObjectIsTwoTriangles) {
     // Both triangles wind the same way, towards ab x ac.
     const Vec3f n_quad = cross(Vec3f{2, 0, 0}, Vec3f{0, 0, 4});
     for (const auto& t : m.triangles) {
-        const Vec3f n = cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
+        const Vec3f n =
+            cross(m.positions[t[1]] - m.positions[t[0]], m.positions[t[2]] - m.positions[t[0]]);
         EXPECT_GT(dot(n, n_quad), 0);
     }
 }
@@ -361,7 +413,9 @@ TEST(SceneJson, QuadObjectIsTwoTriangles) {
 TEST(SceneJson, ObjObjectWithFallbackMaterial) {
     json doc = minimal_doc();
     doc["materials"] = {{"m", {{"type", "diffuse"}, {"kd", {0.5, 0.5, 0.5}}}}};
-    doc["objects"] = json::array({{{"type", "obj"}, {"file", "quad.obj"}, {"material", "m"},
+    doc["objects"] = json::array({{{"type", "obj"},
+                                   {"file", "quad.obj"},
+                                   {"material", "m"},
                                    {"transform", {{{"translate", {0, 0, -2}}}}}}});
     const JsonScene s = parse(doc);
     ASSERT_EQ(s.scene.meshes.size(), 1u);
@@ -375,9 +429,16 @@ TEST(SceneJson, ObjObjectWithFallbackMaterial) {
 TEST(SceneJson, EachLightType) {
     json doc = minimal_doc();
     doc["lights"] = json::array({
-        {{"type", "quad"}, {"corner", {1, 2, 3}}, {"edge_ab", {1, 0, 0}}, {"edge_ac", {0, 0, 1}}, {"radiance", {4, 5, 6}}},
+        {{"type", "quad"},
+         {"corner", {1, 2, 3}},
+         {"edge_ab", {1, 0, 0}},
+         {"edge_ac", {0, 0, 1}},
+         {"radiance", {4, 5, 6}}},
         {{"type", "point"}, {"position", {0, 3, 0}}, {"intensity", {1, 2, 3}}},
-        {{"type", "point"}, {"position", {1, 1, 1}}, {"intensity", {7, 7, 7}}, {"attenuation", {0, 0.5, 2}}},
+        {{"type", "point"},
+         {"position", {1, 1, 1}},
+         {"intensity", {7, 7, 7}},
+         {"attenuation", {0, 0.5, 2}}},
         {{"type", "directional"}, {"direction", {0, 2, 0}}, {"radiance", {0.5, 0.25, 0.125}}},
     });
     const JsonScene s = parse(doc);
@@ -400,8 +461,10 @@ TEST(SceneJson, EachLightType) {
 
 TEST(SceneJson, SettingsObjectBecomesAssignments) {
     json doc = minimal_doc();
-    doc["settings"] = {{"integrator", "direct"}, {"spp", 64},         {"max_depth", -1},        {"nee", "on"},
-                       {"russian_roulette", false}, {"gamma", 1.8}, {"seed", 12345678901LL}, {"light_stratify", true}};
+    doc["settings"] = {{"integrator", "direct"},    {"spp", 64},
+                       {"max_depth", -1},           {"nee", "on"},
+                       {"russian_roulette", false}, {"gamma", 1.8},
+                       {"seed", 12345678901LL},     {"light_stratify", true}};
     const JsonScene s = parse(doc);
     ASSERT_EQ(s.settings.size(), 8u);
     for (const SettingAssignment& a : s.settings) EXPECT_EQ(a.location, "/settings/" + a.key);
@@ -431,121 +494,324 @@ void rename_key(json& obj, const std::string& from, const std::string& to) {
     obj.erase(from);
 }
 
-json& sphere(json& d) { return d["objects"][0]; }
-json& mesh(json& d) { return d["objects"][1]; }
-json& quad(json& d) { return d["objects"][2]; }
-json& obj(json& d) { return d["objects"][3]; }
+json& sphere(json& d) {
+    return d["objects"][0];
+}
+json& mesh(json& d) {
+    return d["objects"][1];
+}
+json& quad(json& d) {
+    return d["objects"][2];
+}
+json& obj(json& d) {
+    return d["objects"][3];
+}
 
 const std::vector<InvalidCase>& invalid_cases() {
     static const std::vector<InvalidCase> cases = {
         // document level
         {"root not an object", [](json& d) { d = json::array(); }, "/", "must be an object"},
         {"missing version", [](json& d) { d.erase("version"); }, "/version", "is required"},
-        {"unsupported version", [](json& d) { d["version"] = 2; }, "/version", "unsupported version 2"},
-        {"version as string", [](json& d) { d["version"] = "1"; }, "/version", "must be an integer"},
+        {"unsupported version", [](json& d) { d["version"] = 2; }, "/version",
+         "unsupported version 2"},
+        {"version as string", [](json& d) { d["version"] = "1"; }, "/version",
+         "must be an integer"},
         {"missing camera", [](json& d) { d.erase("camera"); }, "/camera", "is required"},
-        {"unknown top-level key", [](json& d) { d["light"] = json::array(); }, "/light", "did you mean 'lights'?"},
+        {"unknown top-level key", [](json& d) { d["light"] = json::array(); }, "/light",
+         "did you mean 'lights'?"},
         {"$schema not a string", [](json& d) { d["$schema"] = 3; }, "/$schema", "must be a string"},
-        {"output number for a string", [](json& d) { d["output"] = 5; }, "/output", "must be a string, got 5"},
+        {"output number for a string", [](json& d) { d["output"] = 5; }, "/output",
+         "must be a string, got 5"},
         // camera
         {"camera not an object", [](json& d) { d["camera"] = 1; }, "/camera", "must be an object"},
-        {"camera missing fovy", [](json& d) { d["camera"].erase("fovy"); }, "/camera/fovy", "is required"},
-        {"fovy string for a number", [](json& d) { d["camera"]["fovy"] = "45"; }, "/camera/fovy", "must be a number"},
+        {"camera missing fovy", [](json& d) { d["camera"].erase("fovy"); }, "/camera/fovy",
+         "is required"},
+        {"fovy string for a number", [](json& d) { d["camera"]["fovy"] = "45"; }, "/camera/fovy",
+         "must be a number"},
         {"fovy 0", [](json& d) { d["camera"]["fovy"] = 0; }, "/camera/fovy", "must be in (0, 180)"},
-        {"fovy 180", [](json& d) { d["camera"]["fovy"] = 180; }, "/camera/fovy", "must be in (0, 180)"},
+        {"fovy 180", [](json& d) { d["camera"]["fovy"] = 180; }, "/camera/fovy",
+         "must be in (0, 180)"},
         {"fovy 200", [](json& d) { d["camera"]["fovy"] = 200; }, "/camera/fovy", "must be <= 180"},
         {"fovy non-finite", [](json& d) { d["camera"]["fovy"] = 1e39; }, "/camera/fovy", "finite"},
-        {"width 0", [](json& d) { d["camera"]["width"] = 0; }, "/camera/width", "must be in [1, 16384]"},
-        {"width too large", [](json& d) { d["camera"]["width"] = 16385; }, "/camera/width", "must be in [1, 16384]"},
-        {"height fractional", [](json& d) { d["camera"]["height"] = 1.5; }, "/camera/height", "must be an integer"},
-        {"eye two numbers", [](json& d) { d["camera"]["eye"] = {0, 5}; }, "/camera/eye", "must be an array of 3 numbers"},
-        {"eye element string", [](json& d) { d["camera"]["eye"][1] = "0"; }, "/camera/eye/1", "must be a number"},
-        {"look_at equals eye", [](json& d) { d["camera"]["look_at"] = {0, 0, 5}; }, "/camera/look_at", "must differ from eye"},
-        {"up parallel to view", [](json& d) { d["camera"]["up"] = {0, 0, -3}; }, "/camera/up", "must not be parallel"},
-        {"camera typo", [](json& d) { rename_key(d["camera"], "look_at", "lookat"); }, "/camera/lookat", "did you mean 'look_at'?"},
+        {"width 0", [](json& d) { d["camera"]["width"] = 0; }, "/camera/width",
+         "must be in [1, 16384]"},
+        {"width too large", [](json& d) { d["camera"]["width"] = 16385; }, "/camera/width",
+         "must be in [1, 16384]"},
+        {"height fractional", [](json& d) { d["camera"]["height"] = 1.5; }, "/camera/height",
+         "must be an integer"},
+        {"eye two numbers",
+         [](json& d) {
+             d["camera"]["eye"] = {0, 5};
+         },
+         "/camera/eye", "must be an array of 3 numbers"},
+        {"eye element string", [](json& d) { d["camera"]["eye"][1] = "0"; }, "/camera/eye/1",
+         "must be a number"},
+        {"look_at equals eye",
+         [](json& d) {
+             d["camera"]["look_at"] = {0, 0, 5};
+         },
+         "/camera/look_at", "must differ from eye"},
+        {"up parallel to view",
+         [](json& d) {
+             d["camera"]["up"] = {0, 0, -3};
+         },
+         "/camera/up", "must not be parallel"},
+        {"camera typo", [](json& d) { rename_key(d["camera"], "look_at", "lookat"); },
+         "/camera/lookat", "did you mean 'look_at'?"},
         // materials
-        {"materials not an object", [](json& d) { d["materials"] = json::array(); }, "/materials", "must be an object mapping names"},
-        {"negative roughness", [](json& d) { d["materials"]["glass"]["roughness"] = -0.5; }, "/materials/glass/roughness", "must be >= 0"},
-        {"negative shininess", [](json& d) { d["materials"]["shiny"]["shininess"] = -1; }, "/materials/shiny/shininess", "must be >= 0"},
-        {"negative colour", [](json& d) { d["materials"]["white"]["kd"] = {0.5, -0.1, 0.5}; }, "/materials/white/kd/1", "must be >= 0"},
-        {"colour not an array", [](json& d) { d["materials"]["white"]["kd"] = 0.5; }, "/materials/white/kd", "must be an array of 3 numbers"},
-        {"material type number", [](json& d) { d["materials"]["white"]["type"] = 3; }, "/materials/white/type", "must be a string"},
-        {"material type unknown", [](json& d) { d["materials"]["glass"]["type"] = "metal"; }, "/materials/glass/type", "must be one of diffuse, phong, ggx"},
-        {"material type missing", [](json& d) { d["materials"]["glass"].erase("type"); }, "/materials/glass/type", "is required"},
-        {"ks on a diffuse material", [](json& d) { d["materials"]["white"]["ks"] = {1, 1, 1}; }, "/materials/white/ks", "unknown key 'ks'"},
-        {"material key typo", [](json& d) { rename_key(d["materials"]["shiny"], "shininess", "shinyness"); }, "/materials/shiny/shinyness", "did you mean 'shininess'?"},
-        {"material name escaped in pointer", [](json& d) { d["materials"]["a/b~c"] = {{"type", "ggx"}, {"roughness", -1}}; }, "/materials/a~1b~0c/roughness", "must be >= 0"},
+        {"materials not an object", [](json& d) { d["materials"] = json::array(); }, "/materials",
+         "must be an object mapping names"},
+        {"negative roughness", [](json& d) { d["materials"]["glass"]["roughness"] = -0.5; },
+         "/materials/glass/roughness", "must be >= 0"},
+        {"negative shininess", [](json& d) { d["materials"]["shiny"]["shininess"] = -1; },
+         "/materials/shiny/shininess", "must be >= 0"},
+        {"negative colour",
+         [](json& d) {
+             d["materials"]["white"]["kd"] = {0.5, -0.1, 0.5};
+         },
+         "/materials/white/kd/1", "must be >= 0"},
+        {"colour not an array", [](json& d) { d["materials"]["white"]["kd"] = 0.5; },
+         "/materials/white/kd", "must be an array of 3 numbers"},
+        {"material type number", [](json& d) { d["materials"]["white"]["type"] = 3; },
+         "/materials/white/type", "must be a string"},
+        {"material type unknown", [](json& d) { d["materials"]["glass"]["type"] = "metal"; },
+         "/materials/glass/type", "must be one of diffuse, phong, ggx"},
+        {"material type missing", [](json& d) { d["materials"]["glass"].erase("type"); },
+         "/materials/glass/type", "is required"},
+        {"ks on a diffuse material",
+         [](json& d) {
+             d["materials"]["white"]["ks"] = {1, 1, 1};
+         },
+         "/materials/white/ks", "unknown key 'ks'"},
+        {"material key typo",
+         [](json& d) { rename_key(d["materials"]["shiny"], "shininess", "shinyness"); },
+         "/materials/shiny/shinyness", "did you mean 'shininess'?"},
+        {"material name escaped in pointer",
+         [](json& d) {
+             d["materials"]["a/b~c"] = {{"type", "ggx"}, {"roughness", -1}};
+         },
+         "/materials/a~1b~0c/roughness", "must be >= 0"},
         // objects
-        {"objects not an array", [](json& d) { d["objects"] = json::object(); }, "/objects", "must be an array"},
-        {"object not an object", [](json& d) { d["objects"].push_back(3); }, "/objects/4", "must be an object"},
-        {"object type unknown", [](json& d) { sphere(d)["type"] = "cube"; }, "/objects/0/type", "must be one of sphere, mesh, obj, quad"},
-        {"object type missing", [](json& d) { sphere(d).erase("type"); }, "/objects/0/type", "is required"},
-        {"unknown key with did-you-mean", [](json& d) { rename_key(sphere(d), "radius", "radus"); }, "/objects/0/radus", "did you mean 'radius'?"},
-        {"missing radius", [](json& d) { sphere(d).erase("radius"); }, "/objects/0/radius", "is required"},
-        {"zero radius", [](json& d) { sphere(d)["radius"] = 0; }, "/objects/0/radius", "must be > 0"},
-        {"negative radius", [](json& d) { sphere(d)["radius"] = -1; }, "/objects/0/radius", "must be >= 0"},
-        {"radius overflows float", [](json& d) { sphere(d)["radius"] = 1e39; }, "/objects/0/radius", "finite"},
-        {"centre overflows float", [](json& d) { sphere(d)["center"][2] = -1e39; }, "/objects/0/center/2", "finite"},
-        {"radius string", [](json& d) { sphere(d)["radius"] = "1"; }, "/objects/0/radius", "must be a number"},
-        {"material number for a string", [](json& d) { sphere(d)["material"] = 7; }, "/objects/0/material", "must be a string"},
-        {"unknown material with did-you-mean", [](json& d) { sphere(d)["material"] = "glas"; }, "/objects/0/material", "unknown material 'glas'; did you mean 'glass'?"},
-        {"unknown material, no suggestion", [](json& d) { sphere(d)["material"] = "zzzzzzzz"; }, "/objects/0/material", "unknown material 'zzzzzzzz'"},
-        {"sphere missing material", [](json& d) { sphere(d).erase("material"); }, "/objects/0/material", "is required"},
+        {"objects not an array", [](json& d) { d["objects"] = json::object(); }, "/objects",
+         "must be an array"},
+        {"object not an object", [](json& d) { d["objects"].push_back(3); }, "/objects/4",
+         "must be an object"},
+        {"object type unknown", [](json& d) { sphere(d)["type"] = "cube"; }, "/objects/0/type",
+         "must be one of sphere, mesh, obj, quad"},
+        {"object type missing", [](json& d) { sphere(d).erase("type"); }, "/objects/0/type",
+         "is required"},
+        {"unknown key with did-you-mean", [](json& d) { rename_key(sphere(d), "radius", "radus"); },
+         "/objects/0/radus", "did you mean 'radius'?"},
+        {"missing radius", [](json& d) { sphere(d).erase("radius"); }, "/objects/0/radius",
+         "is required"},
+        {"zero radius", [](json& d) { sphere(d)["radius"] = 0; }, "/objects/0/radius",
+         "must be > 0"},
+        {"negative radius", [](json& d) { sphere(d)["radius"] = -1; }, "/objects/0/radius",
+         "must be >= 0"},
+        {"radius overflows float", [](json& d) { sphere(d)["radius"] = 1e39; }, "/objects/0/radius",
+         "finite"},
+        {"centre overflows float", [](json& d) { sphere(d)["center"][2] = -1e39; },
+         "/objects/0/center/2", "finite"},
+        {"radius string", [](json& d) { sphere(d)["radius"] = "1"; }, "/objects/0/radius",
+         "must be a number"},
+        {"material number for a string", [](json& d) { sphere(d)["material"] = 7; },
+         "/objects/0/material", "must be a string"},
+        {"unknown material with did-you-mean", [](json& d) { sphere(d)["material"] = "glas"; },
+         "/objects/0/material", "unknown material 'glas'; did you mean 'glass'?"},
+        {"unknown material, no suggestion", [](json& d) { sphere(d)["material"] = "zzzzzzzz"; },
+         "/objects/0/material", "unknown material 'zzzzzzzz'"},
+        {"sphere missing material", [](json& d) { sphere(d).erase("material"); },
+         "/objects/0/material", "is required"},
         // transforms
-        {"transform not an array", [](json& d) { sphere(d)["transform"] = {{"scale", {1, 1, 1}}}; }, "/objects/0/transform", "must be an array of steps"},
-        {"step with two keys", [](json& d) { sphere(d)["transform"] = {{{"scale", {1, 1, 1}}, {"translate", {0, 0, 0}}}}; }, "/objects/0/transform/0", "must be an object with one key"},
-        {"zero scale (singular)", [](json& d) { sphere(d)["transform"] = {{{"translate", {1, 0, 0}}}, {{"scale", {1, 0, 1}}}}; }, "/objects/0/transform/1/scale", "non-zero"},
-        {"singular matrix", [](json& d) { sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {2, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}}; }, "/objects/0/transform", "singular"},
-        {"matrix not affine", [](json& d) { sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 1, 1}}}}}; }, "/objects/0/transform/0/matrix", "last row must be [0, 0, 0, 1]"},
-        {"matrix three rows", [](json& d) { sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}}}}}; }, "/objects/0/transform/0/matrix", "must be 4 rows of 4 numbers"},
-        {"matrix short row", [](json& d) { sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {0, 1, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}}; }, "/objects/0/transform/0/matrix/1", "must be an array of 4 numbers"},
-        {"matrix element string", [](json& d) { sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {0, 1, 0, "x"}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}}; }, "/objects/0/transform/0/matrix/1/3", "must be a number"},
-        {"zero rotation axis", [](json& d) { sphere(d)["transform"] = {{{"rotate", {{"axis", {0, 0, 0}}, {"degrees", 30}}}}}; }, "/objects/0/transform/0/rotate/axis", "non-zero"},
-        {"rotate missing degrees", [](json& d) { sphere(d)["transform"] = {{{"rotate", {{"axis", {0, 0, 1}}}}}}; }, "/objects/0/transform/0/rotate/degrees", "is required"},
-        {"translate not a vector", [](json& d) { quad(d)["transform"] = {{{"translate", 3}}}; }, "/objects/2/transform/0/translate", "must be an array of 3 numbers"},
+        {"transform not an array",
+         [](json& d) {
+             sphere(d)["transform"] = {{"scale", {1, 1, 1}}};
+         },
+         "/objects/0/transform", "must be an array of steps"},
+        {"step with two keys",
+         [](json& d) {
+             sphere(d)["transform"] = {{{"scale", {1, 1, 1}}, {"translate", {0, 0, 0}}}};
+         },
+         "/objects/0/transform/0", "must be an object with one key"},
+        {"zero scale (singular)",
+         [](json& d) {
+             sphere(d)["transform"] = {{{"translate", {1, 0, 0}}}, {{"scale", {1, 0, 1}}}};
+         },
+         "/objects/0/transform/1/scale", "non-zero"},
+        {"singular matrix",
+         [](json& d) {
+             sphere(d)["transform"] = {
+                 {{"matrix", {{1, 0, 0, 0}, {2, 0, 0, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}};
+         },
+         "/objects/0/transform", "singular"},
+        {"matrix not affine",
+         [](json& d) {
+             sphere(d)["transform"] = {
+                 {{"matrix", {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}, {0, 0, 1, 1}}}}};
+         },
+         "/objects/0/transform/0/matrix", "last row must be [0, 0, 0, 1]"},
+        {"matrix three rows",
+         [](json& d) {
+             sphere(d)["transform"] = {{{"matrix", {{1, 0, 0, 0}, {0, 1, 0, 0}, {0, 0, 1, 0}}}}};
+         },
+         "/objects/0/transform/0/matrix", "must be 4 rows of 4 numbers"},
+        {"matrix short row",
+         [](json& d) {
+             sphere(d)["transform"] = {
+                 {{"matrix", {{1, 0, 0, 0}, {0, 1, 0}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}};
+         },
+         "/objects/0/transform/0/matrix/1", "must be an array of 4 numbers"},
+        {"matrix element string",
+         [](json& d) {
+             sphere(d)["transform"] = {
+                 {{"matrix", {{1, 0, 0, 0}, {0, 1, 0, "x"}, {0, 0, 1, 0}, {0, 0, 0, 1}}}}};
+         },
+         "/objects/0/transform/0/matrix/1/3", "must be a number"},
+        {"zero rotation axis",
+         [](json& d) {
+             sphere(d)["transform"] = {{{"rotate", {{"axis", {0, 0, 0}}, {"degrees", 30}}}}};
+         },
+         "/objects/0/transform/0/rotate/axis", "non-zero"},
+        {"rotate missing degrees",
+         [](json& d) {
+             sphere(d)["transform"] = {{{"rotate", {{"axis", {0, 0, 1}}}}}};
+         },
+         "/objects/0/transform/0/rotate/degrees", "is required"},
+        {"translate not a vector",
+         [](json& d) {
+             quad(d)["transform"] = {{{"translate", 3}}};
+         },
+         "/objects/2/transform/0/translate", "must be an array of 3 numbers"},
         // meshes
-        {"triangle index out of range", [](json& d) { mesh(d)["triangles"][0][2] = 5; }, "/objects/1/triangles/0/2", "index 5 out of range (3 vertices)"},
-        {"negative triangle index", [](json& d) { mesh(d)["triangles"][0][0] = -1; }, "/objects/1/triangles/0/0", "out of range"},
-        {"triangle with two indices", [](json& d) { mesh(d)["triangles"][0] = {0, 1}; }, "/objects/1/triangles/0", "must be an array of 3 vertex indices"},
-        {"empty vertices", [](json& d) { mesh(d)["vertices"] = json::array(); }, "/objects/1/vertices", "must not be empty"},
-        {"empty triangles", [](json& d) { mesh(d)["triangles"] = json::array(); }, "/objects/1/triangles", "must not be empty"},
-        {"missing vertices", [](json& d) { mesh(d).erase("vertices"); }, "/objects/1/vertices", "is required"},
-        {"vertex with four numbers", [](json& d) { mesh(d)["vertices"][1] = {1, 0, 0, 1}; }, "/objects/1/vertices/1", "must be an array of 3 numbers"},
-        {"normal count mismatch", [](json& d) { mesh(d)["normals"] = {{0, 0, 1}}; }, "/objects/1/normals", "one normal per vertex"},
-        {"material and materials", [](json& d) { mesh(d)["materials"] = {"white"}; mesh(d)["triangle_materials"] = {0}; }, "/objects/1/material", "give either material or materials"},
-        {"palette index out of range", [](json& d) { mesh(d).erase("material"); mesh(d)["materials"] = {"white", "shiny"}; mesh(d)["triangle_materials"] = {2}; }, "/objects/1/triangle_materials/0", "must be an index into materials"},
-        {"palette count mismatch", [](json& d) { mesh(d).erase("material"); mesh(d)["materials"] = {"white"}; mesh(d)["triangle_materials"] = {0, 0}; }, "/objects/1/triangle_materials", "one index into materials per triangle"},
-        {"palette unknown name", [](json& d) { mesh(d).erase("material"); mesh(d)["materials"] = {"whit"}; mesh(d)["triangle_materials"] = {0}; }, "/objects/1/materials/0", "unknown material 'whit'; did you mean 'white'?"},
-        {"mesh missing material", [](json& d) { mesh(d).erase("material"); }, "/objects/1/material", "is required"},
+        {"triangle index out of range", [](json& d) { mesh(d)["triangles"][0][2] = 5; },
+         "/objects/1/triangles/0/2", "index 5 out of range (3 vertices)"},
+        {"negative triangle index", [](json& d) { mesh(d)["triangles"][0][0] = -1; },
+         "/objects/1/triangles/0/0", "out of range"},
+        {"triangle with two indices",
+         [](json& d) {
+             mesh(d)["triangles"][0] = {0, 1};
+         },
+         "/objects/1/triangles/0", "must be an array of 3 vertex indices"},
+        {"empty vertices", [](json& d) { mesh(d)["vertices"] = json::array(); },
+         "/objects/1/vertices", "must not be empty"},
+        {"empty triangles", [](json& d) { mesh(d)["triangles"] = json::array(); },
+         "/objects/1/triangles", "must not be empty"},
+        {"missing vertices", [](json& d) { mesh(d).erase("vertices"); }, "/objects/1/vertices",
+         "is required"},
+        {"vertex with four numbers",
+         [](json& d) {
+             mesh(d)["vertices"][1] = {1, 0, 0, 1};
+         },
+         "/objects/1/vertices/1", "must be an array of 3 numbers"},
+        {"normal count mismatch",
+         [](json& d) {
+             mesh(d)["normals"] = {{0, 0, 1}};
+         },
+         "/objects/1/normals", "one normal per vertex"},
+        {"material and materials",
+         [](json& d) {
+             mesh(d)["materials"] = {"white"};
+             mesh(d)["triangle_materials"] = {0};
+         },
+         "/objects/1/material", "give either material or materials"},
+        {"palette index out of range",
+         [](json& d) {
+             mesh(d).erase("material");
+             mesh(d)["materials"] = {"white", "shiny"};
+             mesh(d)["triangle_materials"] = {2};
+         },
+         "/objects/1/triangle_materials/0", "must be an index into materials"},
+        {"palette count mismatch",
+         [](json& d) {
+             mesh(d).erase("material");
+             mesh(d)["materials"] = {"white"};
+             mesh(d)["triangle_materials"] = {0, 0};
+         },
+         "/objects/1/triangle_materials", "one index into materials per triangle"},
+        {"palette unknown name",
+         [](json& d) {
+             mesh(d).erase("material");
+             mesh(d)["materials"] = {"whit"};
+             mesh(d)["triangle_materials"] = {0};
+         },
+         "/objects/1/materials/0", "unknown material 'whit'; did you mean 'white'?"},
+        {"mesh missing material", [](json& d) { mesh(d).erase("material"); }, "/objects/1/material",
+         "is required"},
         // quads
-        {"quad object parallel edges", [](json& d) { quad(d)["edge_ac"] = {4, 0, 0}; }, "/objects/2/edge_ac", "edges must not be parallel or zero"},
-        {"quad object zero edge", [](json& d) { quad(d)["edge_ab"] = {0, 0, 0}; }, "/objects/2/edge_ac", "edges must not be parallel or zero"},
+        {"quad object parallel edges",
+         [](json& d) {
+             quad(d)["edge_ac"] = {4, 0, 0};
+         },
+         "/objects/2/edge_ac", "edges must not be parallel or zero"},
+        {"quad object zero edge",
+         [](json& d) {
+             quad(d)["edge_ab"] = {0, 0, 0};
+         },
+         "/objects/2/edge_ac", "edges must not be parallel or zero"},
         // OBJ references
-        {"obj file not found", [](json& d) { obj(d)["file"] = "bunny.obj"; }, "/objects/3/file", "file not found: bunny.obj"},
-        {"obj absolute path", [](json& d) { obj(d)["file"] = (obj_dir() / "quad.obj").string(); }, "/objects/3/file", "must be a relative path"},
-        {"obj leaves the folder", [](json& d) { obj(d)["file"] = "../obj/quad.obj"; }, "/objects/3/file", "must not leave the scene folder"},
-        {"obj file number", [](json& d) { obj(d)["file"] = 1; }, "/objects/3/file", "must be a string"},
-        {"obj missing file", [](json& d) { obj(d).erase("file"); }, "/objects/3/file", "is required"},
-        {"obj not parseable", [](json& d) { obj(d)["file"] = "garbage.obj"; }, "/objects/3/file", "garbage.obj: OBJ file has no faces"},
-        {"obj_materials not a bool", [](json& d) { obj(d)["obj_materials"] = "no"; }, "/objects/3/obj_materials", "must be true or false"},
+        {"obj file not found", [](json& d) { obj(d)["file"] = "bunny.obj"; }, "/objects/3/file",
+         "file not found: bunny.obj"},
+        {"obj absolute path", [](json& d) { obj(d)["file"] = (obj_dir() / "quad.obj").string(); },
+         "/objects/3/file", "must be a relative path"},
+        {"obj leaves the folder", [](json& d) { obj(d)["file"] = "../obj/quad.obj"; },
+         "/objects/3/file", "must not leave the scene folder"},
+        {"obj file number", [](json& d) { obj(d)["file"] = 1; }, "/objects/3/file",
+         "must be a string"},
+        {"obj missing file", [](json& d) { obj(d).erase("file"); }, "/objects/3/file",
+         "is required"},
+        {"obj not parseable", [](json& d) { obj(d)["file"] = "garbage.obj"; }, "/objects/3/file",
+         "garbage.obj: OBJ file has no faces"},
+        {"obj_materials not a bool", [](json& d) { obj(d)["obj_materials"] = "no"; },
+         "/objects/3/obj_materials", "must be true or false"},
         // lights
-        {"lights not an array", [](json& d) { d["lights"] = json::object(); }, "/lights", "must be an array"},
-        {"light type unknown", [](json& d) { d["lights"][0]["type"] = "spot"; }, "/lights/0/type", "must be one of quad, point, directional"},
-        {"quad light parallel edges", [](json& d) { d["lights"][0]["edge_ac"] = {-2, 0, 0}; }, "/lights/0/edge_ac", "edges must not be parallel or zero"},
-        {"quad light negative radiance", [](json& d) { d["lights"][0]["radiance"] = {1, 1, -1}; }, "/lights/0/radiance/2", "must be >= 0"},
-        {"quad light missing radiance", [](json& d) { d["lights"][0].erase("radiance"); }, "/lights/0/radiance", "is required"},
-        {"attenuation all zero", [](json& d) { d["lights"][1]["attenuation"] = {0, 0, 0}; }, "/lights/1/attenuation", "must not be all zero"},
-        {"attenuation negative", [](json& d) { d["lights"][1]["attenuation"] = {1, -1, 0}; }, "/lights/1/attenuation/1", "must be >= 0"},
-        {"point light typo", [](json& d) { rename_key(d["lights"][1], "intensity", "intensty"); }, "/lights/1/intensty", "did you mean 'intensity'?"},
-        {"directional zero direction", [](json& d) { d["lights"][2]["direction"] = {0, 0, 0}; }, "/lights/2/direction", "must be non-zero"},
+        {"lights not an array", [](json& d) { d["lights"] = json::object(); }, "/lights",
+         "must be an array"},
+        {"light type unknown", [](json& d) { d["lights"][0]["type"] = "spot"; }, "/lights/0/type",
+         "must be one of quad, point, directional"},
+        {"quad light parallel edges",
+         [](json& d) {
+             d["lights"][0]["edge_ac"] = {-2, 0, 0};
+         },
+         "/lights/0/edge_ac", "edges must not be parallel or zero"},
+        {"quad light negative radiance",
+         [](json& d) {
+             d["lights"][0]["radiance"] = {1, 1, -1};
+         },
+         "/lights/0/radiance/2", "must be >= 0"},
+        {"quad light missing radiance", [](json& d) { d["lights"][0].erase("radiance"); },
+         "/lights/0/radiance", "is required"},
+        {"attenuation all zero",
+         [](json& d) {
+             d["lights"][1]["attenuation"] = {0, 0, 0};
+         },
+         "/lights/1/attenuation", "must not be all zero"},
+        {"attenuation negative",
+         [](json& d) {
+             d["lights"][1]["attenuation"] = {1, -1, 0};
+         },
+         "/lights/1/attenuation/1", "must be >= 0"},
+        {"point light typo", [](json& d) { rename_key(d["lights"][1], "intensity", "intensty"); },
+         "/lights/1/intensty", "did you mean 'intensity'?"},
+        {"directional zero direction",
+         [](json& d) {
+             d["lights"][2]["direction"] = {0, 0, 0};
+         },
+         "/lights/2/direction", "must be non-zero"},
         // settings
-        {"settings not an object", [](json& d) { d["settings"] = json::array(); }, "/settings", "must be an object"},
-        {"settings spp wrong type", [](json& d) { d["settings"]["spp"] = "4"; }, "/settings/spp", "must be an integer"},
-        {"settings spp fractional", [](json& d) { d["settings"]["spp"] = 1.5; }, "/settings/spp", "must be an integer"},
-        {"settings spp out of range", [](json& d) { d["settings"]["spp"] = 0; }, "/settings/spp", "expected an integer in [1, 16777216]"},
-        {"settings nee bad value", [](json& d) { d["settings"]["nee"] = "sometimes"; }, "/settings/nee", "expected one of off, on, mis; got 'sometimes'"},
-        {"settings bool as string", [](json& d) { d["settings"]["russian_roulette"] = "on"; }, "/settings/russian_roulette", "must be true or false"},
-        {"unknown setting did-you-mean", [](json& d) { d["settings"]["sp"] = 4; }, "/settings/sp", "unknown setting 'sp'; did you mean 'spp'?"},
+        {"settings not an object", [](json& d) { d["settings"] = json::array(); }, "/settings",
+         "must be an object"},
+        {"settings spp wrong type", [](json& d) { d["settings"]["spp"] = "4"; }, "/settings/spp",
+         "must be an integer"},
+        {"settings spp fractional", [](json& d) { d["settings"]["spp"] = 1.5; }, "/settings/spp",
+         "must be an integer"},
+        {"settings spp out of range", [](json& d) { d["settings"]["spp"] = 0; }, "/settings/spp",
+         "expected an integer in [1, 16777216]"},
+        {"settings nee bad value", [](json& d) { d["settings"]["nee"] = "sometimes"; },
+         "/settings/nee", "expected one of off, on, mis; got 'sometimes'"},
+        {"settings bool as string", [](json& d) { d["settings"]["russian_roulette"] = "on"; },
+         "/settings/russian_roulette", "must be true or false"},
+        {"unknown setting did-you-mean", [](json& d) { d["settings"]["sp"] = 4; }, "/settings/sp",
+         "unknown setting 'sp'; did you mean 'spp'?"},
     };
     return cases;
 }
@@ -593,7 +859,8 @@ TEST(SceneJson, AllIndependentErrorsAreReportedTogether) {
 
 TEST(SceneJson, ErrorListIsCappedAt50) {
     json doc = minimal_doc();
-    for (int i = 0; i < 80; ++i) doc["materials"]["m" + std::to_string(i)] = {{"type", "ggx"}, {"roughness", -1}};
+    for (int i = 0; i < 80; ++i)
+        doc["materials"]["m" + std::to_string(i)] = {{"type", "ggx"}, {"roughness", -1}};
     const std::vector<Diagnostic> errors = errors_of(doc);
     ASSERT_EQ(errors.size(), 51u);
     EXPECT_EQ(errors.back().message, "too many errors; stopping");
@@ -615,8 +882,9 @@ TEST(SceneJson, UnknownTransformStepIsOneClearError) {
                 errors = e.diagnostics();
             }
             std::fprintf(stderr, "diagnostics:\n%s", describe(errors).c_str());
-            const bool ok = errors.size() == 1 &&
-                            has_error(errors, "/objects/0/transform/0/translat", "did you mean 'translate'?");
+            const bool ok =
+                errors.size() == 1 &&
+                has_error(errors, "/objects/0/transform/0/translat", "did you mean 'translate'?");
             std::_Exit(ok ? 0 : 1);
         },
         ::testing::ExitedWithCode(0), "");
@@ -634,10 +902,12 @@ TEST(SceneJson, ZeroNormalIsRejected) {
                                    {"material", "m"}}});
     try {
         const JsonScene s = parse(doc);
-        ADD_FAILURE() << "accepted; normal 1 read as " << test::str(s.scene.meshes.at(0).normals.at(1));
+        ADD_FAILURE() << "accepted; normal 1 read as "
+                      << test::str(s.scene.meshes.at(0).normals.at(1));
     } catch (const InputError& e) {
         bool located = false;
-        for (const Diagnostic& d : e.diagnostics()) located |= d.location.rfind("/objects/0/normals", 0) == 0;
+        for (const Diagnostic& d : e.diagnostics())
+            located |= d.location.rfind("/objects/0/normals", 0) == 0;
         EXPECT_TRUE(located) << e.what();
     }
 }
@@ -645,7 +915,8 @@ TEST(SceneJson, ZeroNormalIsRejected) {
 // ---- text-level errors ----
 
 TEST(SceneJson, SyntaxErrorIsLocatedByLineAndColumn) {
-    const std::vector<Diagnostic> errors = text_errors_of("{\n  \"version\": 1,\n  \"camera\": }\n");
+    const std::vector<Diagnostic> errors =
+        text_errors_of("{\n  \"version\": 1,\n  \"camera\": }\n");
     ASSERT_EQ(errors.size(), 1u);
     EXPECT_EQ(errors[0].location, "test.json:3:13");
     EXPECT_NE(errors[0].message.find("syntax error"), std::string::npos) << errors[0].message;
@@ -658,9 +929,11 @@ TEST(SceneJson, SyntaxErrorIsLocatedByLineAndColumn) {
     const std::vector<Diagnostic> empty = text_errors_of("");
     ASSERT_EQ(empty.size(), 1u);
     EXPECT_EQ(empty[0].location, "test.json:1:1");
-    EXPECT_NE(empty[0].message.find("unexpected end of input"), std::string::npos) << empty[0].message;
+    EXPECT_NE(empty[0].message.find("unexpected end of input"), std::string::npos)
+        << empty[0].message;
 
-    const std::vector<Diagnostic> unterminated = text_errors_of("{\"version\": 1, \"output\": \"abc");
+    const std::vector<Diagnostic> unterminated =
+        text_errors_of("{\"version\": 1, \"output\": \"abc");
     ASSERT_EQ(unterminated.size(), 1u);
     EXPECT_EQ(unterminated[0].location.rfind("test.json:1:", 0), 0u) << unterminated[0].location;
 }
@@ -669,10 +942,12 @@ TEST(SceneJson, DeepNestingIsRejectedWithoutCrashing) {
     const std::vector<Diagnostic> open = text_errors_of(std::string(300, '['));
     ASSERT_EQ(open.size(), 1u);
     EXPECT_EQ(open[0].location, "test.json:1:257");
-    EXPECT_NE(open[0].message.find("nested deeper than 256 levels"), std::string::npos) << open[0].message;
+    EXPECT_NE(open[0].message.find("nested deeper than 256 levels"), std::string::npos)
+        << open[0].message;
 
     // Balanced, syntactically valid, still too deep; objects count too.
-    const std::vector<Diagnostic> balanced = text_errors_of(std::string(300, '[') + std::string(300, ']'));
+    const std::vector<Diagnostic> balanced =
+        text_errors_of(std::string(300, '[') + std::string(300, ']'));
     ASSERT_EQ(balanced.size(), 1u);
     EXPECT_NE(balanced[0].message.find("nested deeper"), std::string::npos);
     std::string objects;
@@ -682,9 +957,10 @@ TEST(SceneJson, DeepNestingIsRejectedWithoutCrashing) {
     EXPECT_NE(deep_objects[0].message.find("nested deeper"), std::string::npos);
 
     // At the limit (256 levels, the root object included) the document is read normally.
-    const std::string at_limit = "{\"version\": 1, \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fovy\": 45, "
-                                 "\"width\": 8, \"height\": 8}, \"output\": " +
-                                 std::string(255, '[') + std::string(255, ']') + "}";
+    const std::string at_limit =
+        "{\"version\": 1, \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fovy\": 45, "
+        "\"width\": 8, \"height\": 8}, \"output\": " +
+        std::string(255, '[') + std::string(255, ']') + "}";
     const std::vector<Diagnostic> limit = text_errors_of(at_limit);
     ASSERT_EQ(limit.size(), 1u) << describe(limit);
     EXPECT_EQ(limit[0].location, "/output");
@@ -693,16 +969,18 @@ TEST(SceneJson, DeepNestingIsRejectedWithoutCrashing) {
 
 TEST(SceneJson, BracketsInsideStringsDoNotCountAsNesting) {
     const std::string brackets = std::string(300, '[') + "\\\"" + std::string(300, '{');
-    const JsonScene s = parse_scene_json_text(
-        "{\"version\": 1, \"output\": \"" + brackets +
-            "\", \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fovy\": 45, \"width\": 8, \"height\": 8}}",
-        options());
+    const JsonScene s =
+        parse_scene_json_text("{\"version\": 1, \"output\": \"" + brackets +
+                                  "\", \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], "
+                                  "\"fovy\": 45, \"width\": 8, \"height\": 8}}",
+                              options());
     EXPECT_EQ(s.scene.output, std::string(300, '[') + "\"" + std::string(300, '{'));
 }
 
 TEST(SceneJson, NumberTooLargeForDoubleIsAnError) {
     const std::vector<Diagnostic> errors = text_errors_of(
-        "{\"version\": 1, \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fovy\": 1e400, \"width\": 8, \"height\": 8}}");
+        "{\"version\": 1, \"camera\": {\"eye\": [0, 0, 5], \"look_at\": [0, 0, 0], \"fovy\": "
+        "1e400, \"width\": 8, \"height\": 8}}");
     ASSERT_EQ(errors.size(), 1u);
     EXPECT_EQ(errors[0].location.rfind("test.json", 0), 0u) << errors[0].to_string();
     EXPECT_NE(errors[0].message.find("1e400"), std::string::npos) << errors[0].to_string();
@@ -721,7 +999,8 @@ TEST(SceneJson, ReadFileResolvesReferencesInItsFolder) {
     EXPECT_NO_THROW(build_scene(s.scene));
 
     try {
-        read_scene_json_file(test::source_dir() / "tests" / "data" / "json" / "does_not_exist.json");
+        read_scene_json_file(test::source_dir() / "tests" / "data" / "json" /
+                             "does_not_exist.json");
         ADD_FAILURE() << "no error for a missing file";
     } catch (const InputError& e) {
         ASSERT_EQ(e.diagnostics().size(), 1u);
@@ -793,10 +1072,12 @@ SceneDesc synthetic_scene() {
     ellipsoid.center = {0, 0, 0};
     ellipsoid.radius = 2;
     ellipsoid.material = 1;
-    ellipsoid.world_from_object = Mat4::translate({1, 2, 3}) * Mat4::rotate({1, 1, 0}, 33) * Mat4::scale({1, 2, 0.5f});
+    ellipsoid.world_from_object =
+        Mat4::translate({1, 2, 3}) * Mat4::rotate({1, 1, 0}, 33) * Mat4::scale({1, 2, 0.5f});
     s.spheres = {plain, ellipsoid};
     s.quad_lights = {{{-1, 5, -1}, {2, 0, 0}, {0, 0, 2}, {10, 9, 8}, {}}};
-    s.point_lights = {{{1, 1, 1}, {3, 3, 3}, {0, 0.5f, 1}, {}}, {{2, 2, 2}, {1, 0, 1}, {1, 0, 0}, {}}};
+    s.point_lights = {{{1, 1, 1}, {3, 3, 3}, {0, 0.5f, 1}, {}},
+                      {{2, 2, 2}, {1, 0, 1}, {1, 0, 0}, {}}};
     s.directional_lights = {{{0.3f, -1, 0.2f}, {0.25f, 0.5f, 1}, {}}};
     return s;
 }
@@ -856,7 +1137,8 @@ TEST(SceneJson, WriterKeepsMaterialOrder) {
     for (size_t t = 0; t < 3; ++t)
         EXPECT_EQ(back.scene.materials.at(back.scene.meshes[0].triangle_materials.at(t)).diffuse,
                   s.materials[s.meshes[0].triangle_materials[t]].diffuse);
-    EXPECT_EQ(back.scene.materials.at(back.scene.spheres.at(1).material).diffuse, s.materials[10].diffuse);
+    EXPECT_EQ(back.scene.materials.at(back.scene.spheres.at(1).material).diffuse,
+              s.materials[10].diffuse);
 
     // Named materials out of name order (a SceneDesc no reader makes: both readers number
     // materials in name order) come back sorted by name, each primitive keeping its material.
@@ -869,7 +1151,8 @@ TEST(SceneJson, WriterKeepsMaterialOrder) {
         EXPECT_LE(nb.scene.materials[i - 1].name, nb.scene.materials[i].name);
     ASSERT_EQ(nb.scene.spheres.size(), n.spheres.size());
     for (size_t i = 0; i < n.spheres.size(); ++i) {
-        MaterialDesc before = n.materials[n.spheres[i].material], after = nb.scene.materials[nb.scene.spheres[i].material];
+        MaterialDesc before = n.materials[n.spheres[i].material],
+                     after = nb.scene.materials[nb.scene.spheres[i].material];
         if (before.name.empty()) before.name = after.name;  // unnamed ones get a name on the way
         EXPECT_EQ(before, after) << "sphere " << i;
     }
@@ -895,7 +1178,8 @@ TEST(SceneJson, WriterKeepsNormalsBitExact) {
     SceneDesc s = synthetic_scene();
     std::vector<Vec3f> unit;
     for (int i = 1; unit.size() < 4 && i < 1000; ++i) {
-        const Vec3f n = normalize(Vec3f{float(i % 7) + 0.3f, float(i % 13) - 6.1f, float(i) * 0.01f});
+        const Vec3f n =
+            normalize(Vec3f{float(i % 7) + 0.3f, float(i % 13) - 6.1f, float(i) * 0.01f});
         if (!(normalize(n) == n)) unit.push_back(n);
     }
     ASSERT_EQ(unit.size(), 4u);
@@ -905,7 +1189,8 @@ TEST(SceneJson, WriterKeepsNormalsBitExact) {
     ASSERT_EQ(back.scene.meshes[0].normals.size(), 4u);
     for (size_t i = 0; i < 4; ++i)
         EXPECT_EQ(back.scene.meshes[0].normals[i], unit[i])
-            << i << ": " << test::str(back.scene.meshes[0].normals[i]) << " vs " << test::str(unit[i]);
+            << i << ": " << test::str(back.scene.meshes[0].normals[i]) << " vs "
+            << test::str(unit[i]);
 }
 
 TEST(SceneJson, WriterKeepsCourseTrinormalsBitExact) {
@@ -964,7 +1249,8 @@ TEST(SceneJson, WriterHandlesAWholeCourseScene) {
         "size 40 30\ncamera 0 0 5 0 0 0 0 1 0 45\noutput x.png\nmaxverts 4\n"
         "vertex -1 -1 0\nvertex 1 -1 0\nvertex 1 1 0\nvertex -1 1 0\n"
         "diffuse 0.5 0.5 0.5\nspecular 0.2 0.2 0.2\nshininess 10\n"
-        "pushTransform\ntranslate 0 0 -1\nrotate 0 1 0 30\nscale 2 2 2\ntri 0 1 2\ndiffuse 0.25 0 0\ntri 0 2 3\n"
+        "pushTransform\ntranslate 0 0 -1\nrotate 0 1 0 30\nscale 2 2 2\ntri 0 1 2\ndiffuse 0.25 0 "
+        "0\ntri 0 2 3\n"
         "sphere 0 0 0 0.5\npopTransform\n"
         "brdf ggx\nroughness 0.3\nemission 1 1 1\nsphere 1 1 1 0.25\n"
         "point 0 3 0 1 1 1\nattenuation 0 0 1\npoint 0 -3 0 1 1 1\ndirectional 0 1 0 0.5 0.5 0.5\n"

@@ -57,11 +57,13 @@ TEST(Schema, ShippedScenesParseAndBuild) {
 
 TEST(Schema, ConvertedCourseScenesValidate) {
     std::vector<std::filesystem::path> written;
-    for (const char* name : {"hw1/scene3.test", "hw2/sphere.test", "hw3/cornellRR.test", "hw4/mis.test", "hw4/ggx.test"}) {
+    for (const char* name : {"hw1/scene3.test", "hw2/sphere.test", "hw3/cornellRR.test",
+                             "hw4/mis.test", "hw4/ggx.test"}) {
         const Cse168Scene s = read_cse168_file(cse168_dir() / "scenes" / name);
         RenderSettings settings;
         apply_settings(settings, s.settings);
-        const auto out = output_dir() / "schema" / (std::filesystem::path(name).stem().string() + ".json");
+        const auto out =
+            output_dir() / "schema" / (std::filesystem::path(name).stem().string() + ".json");
         std::filesystem::create_directories(out.parent_path());
         std::ofstream(out) << scene_to_json(s.scene, &settings).dump();
         written.push_back(out);
@@ -87,7 +89,8 @@ TEST(Schema, RejectsInvalidDocuments) {
     };
     int index = 0;
     for (const char* d : docs) {
-        const auto path = output_dir() / "schema" / ("invalid_" + std::to_string(index++) + ".json");
+        const auto path =
+            output_dir() / "schema" / ("invalid_" + std::to_string(index++) + ".json");
         std::filesystem::create_directories(path.parent_path());
         std::ofstream(path) << d;
         const RunResult v = validate("scene", {path});
@@ -99,7 +102,8 @@ TEST(Schema, RejectsInvalidDocuments) {
 }
 
 TEST(Schema, SettingsSchemaListsEveryKeyWithItsDefault) {
-    const nlohmann::json schema = read_json(source_dir() / "api" / "schema" / "settings.schema.json");
+    const nlohmann::json schema =
+        read_json(source_dir() / "api" / "schema" / "settings.schema.json");
     const nlohmann::json defaults = settings_to_json(RenderSettings{});
     std::set<std::string> in_schema;
     for (const auto& [key, prop] : schema["properties"].items()) {
@@ -116,7 +120,8 @@ TEST(Schema, SettingsSchemaListsEveryKeyWithItsDefault) {
         if (prop.contains("enum")) {
             for (const auto& choice : prop["enum"]) {
                 RenderSettings s;
-                EXPECT_FALSE(apply_setting(s, key, choice.get<std::string>())) << key << "=" << choice;
+                EXPECT_FALSE(apply_setting(s, key, choice.get<std::string>()))
+                    << key << "=" << choice;
             }
         }
     }

@@ -35,38 +35,45 @@ struct KeyCase {
 const std::vector<KeyCase>& key_cases() {
     using S = const RenderSettings&;
     static const std::vector<KeyCase> cases = {
-        {"integrator", SettingKind::Choice,
+        {"integrator",
+         SettingKind::Choice,
          {{"raytracer", [](S s) { return s.integrator == IntegratorKind::Raytracer; }},
           {"analyticdirect", [](S s) { return s.integrator == IntegratorKind::AnalyticDirect; }},
           {"direct", [](S s) { return s.integrator == IntegratorKind::Direct; }},
           {"pathtracer", [](S s) { return s.integrator == IntegratorKind::PathTracer; }}},
          {"path", "", "PathTracer", "pathtracer "},
          "integrator: expected one of raytracer, analyticdirect, direct, pathtracer; got '"},
-        {"spp", SettingKind::Integer,
+        {"spp",
+         SettingKind::Integer,
          {{"1", [](S s) { return s.spp == 1; }},
           {"64", [](S s) { return s.spp == 64; }},
           {"16777216", [](S s) { return s.spp == 16777216; }}},
          {"0", "-1", "16777217", "1.5", "x", "", " 4", "4 ", "+4", "0x10", "99999999999999999999"},
          "spp: expected an integer in [1, 16777216], got '"},
-        {"max_depth", SettingKind::Integer,
+        {"max_depth",
+         SettingKind::Integer,
          {{"-1", [](S s) { return s.max_depth == -1; }},
           {"0", [](S s) { return s.max_depth == 0; }},
           {"1024", [](S s) { return s.max_depth == 1024; }}},
          {"-2", "1025", "2.0", "five"},
          "max_depth: expected an integer in [-1, 1024], got '"},
-        {"nee", SettingKind::Choice,
+        {"nee",
+         SettingKind::Choice,
          {{"off", [](S s) { return s.nee == NeeMode::Off; }},
           {"on", [](S s) { return s.nee == NeeMode::On; }},
           {"mis", [](S s) { return s.nee == NeeMode::Mis; }}},
          {"yes", "MIS", ""},
          "nee: expected one of off, on, mis; got '"},
-        {"importance_sampling", SettingKind::Choice,
-         {{"hemisphere", [](S s) { return s.importance_sampling == DirectionSampling::Hemisphere; }},
+        {"importance_sampling",
+         SettingKind::Choice,
+         {{"hemisphere",
+           [](S s) { return s.importance_sampling == DirectionSampling::Hemisphere; }},
           {"cosine", [](S s) { return s.importance_sampling == DirectionSampling::Cosine; }},
           {"brdf", [](S s) { return s.importance_sampling == DirectionSampling::Brdf; }}},
          {"uniform", "bsdf"},
          "importance_sampling: expected one of hemisphere, cosine, brdf; got '"},
-        {"russian_roulette", SettingKind::Bool,
+        {"russian_roulette",
+         SettingKind::Bool,
          {{"on", [](S s) { return s.russian_roulette; }},
           {"off", [](S s) { return !s.russian_roulette; }},
           {"true", [](S s) { return s.russian_roulette; }},
@@ -75,22 +82,27 @@ const std::vector<KeyCase>& key_cases() {
           {"0", [](S s) { return !s.russian_roulette; }}},
          {"yes", "2", "ON", ""},
          "russian_roulette: expected on|off (or true|false), got '"},
-        {"light_samples", SettingKind::Integer,
+        {"light_samples",
+         SettingKind::Integer,
          {{"1", [](S s) { return s.light_samples == 1; }},
           {"9", [](S s) { return s.light_samples == 9; }},
           {"16777216", [](S s) { return s.light_samples == 16777216; }}},
          {"0", "16777217", "3.5"},
          "light_samples: expected an integer in [1, 16777216], got '"},
-        {"light_stratify", SettingKind::Bool,
-         {{"on", [](S s) { return s.light_stratify; }}, {"off", [](S s) { return !s.light_stratify; }}},
+        {"light_stratify",
+         SettingKind::Bool,
+         {{"on", [](S s) { return s.light_stratify; }},
+          {"off", [](S s) { return !s.light_stratify; }}},
          {"maybe"},
          "light_stratify: expected on|off (or true|false), got '"},
-        {"mis_heuristic", SettingKind::Choice,
+        {"mis_heuristic",
+         SettingKind::Choice,
          {{"balance", [](S s) { return s.mis_heuristic == MisHeuristic::Balance; }},
           {"power", [](S s) { return s.mis_heuristic == MisHeuristic::Power; }}},
          {"max"},
          "mis_heuristic: expected one of balance, power; got '"},
-        {"mis_power", SettingKind::Number,
+        {"mis_power",
+         SettingKind::Number,
          {{"3", [](S s) { return s.mis_power == 3.0f; }},
           {"0.5", [](S s) { return s.mis_power == 0.5f; }},
           {".5", [](S s) { return s.mis_power == 0.5f; }},
@@ -100,30 +112,36 @@ const std::vector<KeyCase>& key_cases() {
           {"100", [](S s) { return s.mis_power == 100.0f; }}},
          {"0", "0.001", "100.5", "-2", "nan", "inf", "1e39", "", "2x", "two"},
          "mis_power: expected a finite number in [0.01, 100], got '"},
-        {"light_selection", SettingKind::Choice,
+        {"light_selection",
+         SettingKind::Choice,
          {{"uniform", [](S s) { return s.light_selection == LightSelection::Uniform; }},
           {"power", [](S s) { return s.light_selection == LightSelection::Power; }}},
          {"random"},
          "light_selection: expected one of uniform, power; got '"},
-        {"gamma", SettingKind::Number,
+        {"gamma",
+         SettingKind::Number,
          {{"2.2", [](S s) { return s.gamma == 2.2f; }},
           {"1", [](S s) { return s.gamma == 1.0f; }},
           {"100", [](S s) { return s.gamma == 100.0f; }}},
          {"0", "-1", "101", "inf", "srgb"},
          "gamma: expected a finite number in [0.01, 100], got '"},
-        {"seed", SettingKind::Integer,
+        {"seed",
+         SettingKind::Integer,
          {{"0", [](S s) { return s.seed == 0; }},
           {"42", [](S s) { return s.seed == 42; }},
           {"9007199254740992", [](S s) { return s.seed == 9007199254740992ull; }}},
          {"-1", "9007199254740993", "18446744073709551615", "1e3"},
          "seed: expected an integer in [0, 9007199254740992], got '"},
-        {"sampler", SettingKind::Choice,
+        {"sampler",
+         SettingKind::Choice,
          {{"centered", [](S s) { return s.sampler == SamplerKind::Centered; }},
           {"independent", [](S s) { return s.sampler == SamplerKind::Independent; }}},
          {"stratified"},
          "sampler: expected one of centered, independent; got '"},
-        {"technique_aovs", SettingKind::Bool,
-         {{"on", [](S s) { return s.technique_aovs; }}, {"false", [](S s) { return !s.technique_aovs; }}},
+        {"technique_aovs",
+         SettingKind::Bool,
+         {{"on", [](S s) { return s.technique_aovs; }},
+          {"false", [](S s) { return !s.technique_aovs; }}},
          {"aovs"},
          "technique_aovs: expected on|off (or true|false), got '"},
     };
@@ -162,11 +180,14 @@ TEST(Settings, ApplySettingEveryKey) {
 TEST(Settings, UnknownKeyHasSuggestion) {
     RenderSettings s;
     EXPECT_EQ(apply_setting(s, "sp", "4"), "unknown setting 'sp'; did you mean 'spp'?");
-    EXPECT_EQ(apply_setting(s, "maxdepth", "4"), "unknown setting 'maxdepth'; did you mean 'max_depth'?");
-    EXPECT_EQ(apply_setting(s, "integrater", "direct"), "unknown setting 'integrater'; did you mean 'integrator'?");
+    EXPECT_EQ(apply_setting(s, "maxdepth", "4"),
+              "unknown setting 'maxdepth'; did you mean 'max_depth'?");
+    EXPECT_EQ(apply_setting(s, "integrater", "direct"),
+              "unknown setting 'integrater'; did you mean 'integrator'?");
     EXPECT_EQ(apply_setting(s, "zzzzzz", "1"), "unknown setting 'zzzzzz'");
     EXPECT_EQ(apply_setting(s, "", "1"), "unknown setting ''");
-    EXPECT_EQ(apply_setting(s, "SPP", "4").value_or("").rfind("unknown setting 'SPP'", 0), 0u);  // case matters
+    EXPECT_EQ(apply_setting(s, "SPP", "4").value_or("").rfind("unknown setting 'SPP'", 0),
+              0u);  // case matters
     EXPECT_FALSE(setting_kind("sp").has_value());
 }
 
@@ -183,7 +204,8 @@ TEST(Settings, ApplySettingsReportsEveryBadAssignment) {
     } catch (const InputError& e) {
         ASSERT_EQ(e.diagnostics().size(), 2u) << e.what();
         EXPECT_EQ(e.diagnostics()[0].location, "cli:2");
-        EXPECT_EQ(e.diagnostics()[0].message, "spp: expected an integer in [1, 16777216], got 'zero'");
+        EXPECT_EQ(e.diagnostics()[0].message,
+                  "spp: expected an integer in [1, 16777216], got 'zero'");
         EXPECT_EQ(e.diagnostics()[1].location, "cli:4");
         EXPECT_EQ(e.diagnostics()[1].message, "unknown setting 'gama'; did you mean 'gamma'?");
     }
@@ -244,10 +266,18 @@ TEST(Settings, SettingsToJsonListsEveryKey) {
     for (const std::string& k : setting_keys()) {
         SCOPED_TRACE(k);
         switch (*setting_kind(k)) {
-            case SettingKind::Choice: EXPECT_TRUE(j[k].is_string()); break;
-            case SettingKind::Integer: EXPECT_TRUE(j[k].is_number_integer()); break;
-            case SettingKind::Number: EXPECT_TRUE(j[k].is_number()); break;
-            case SettingKind::Bool: EXPECT_TRUE(j[k].is_boolean()); break;
+            case SettingKind::Choice:
+                EXPECT_TRUE(j[k].is_string());
+                break;
+            case SettingKind::Integer:
+                EXPECT_TRUE(j[k].is_number_integer());
+                break;
+            case SettingKind::Number:
+                EXPECT_TRUE(j[k].is_number());
+                break;
+            case SettingKind::Bool:
+                EXPECT_TRUE(j[k].is_boolean());
+                break;
         }
     }
 }
@@ -270,7 +300,8 @@ TEST(Settings, JsonRoundTrip) {
     s.sampler = SamplerKind::Centered;
     s.technique_aovs = true;
     std::vector<Diagnostic> errors;
-    const auto assignments = settings_from_json(json::parse(settings_to_json(s).dump()), "/settings", errors);
+    const auto assignments =
+        settings_from_json(json::parse(settings_to_json(s).dump()), "/settings", errors);
     EXPECT_TRUE(errors.empty());
     EXPECT_EQ(assignments.size(), setting_keys().size());
     RenderSettings back;
@@ -284,7 +315,8 @@ TEST(Settings, JsonRoundTrip) {
 TEST(Settings, FromJsonTypes) {
     std::vector<Diagnostic> errors;
     const auto a = settings_from_json(
-        json::parse(R"({"russian_roulette": true, "light_stratify": false, "spp": 3, "max_depth": -1,
+        json::parse(
+            R"({"russian_roulette": true, "light_stratify": false, "spp": 3, "max_depth": -1,
                         "gamma": 2, "mis_power": 2.5, "nee": "on", "seed": 18})"),
         "/settings", errors);
     EXPECT_TRUE(errors.empty());
@@ -292,11 +324,21 @@ TEST(Settings, FromJsonTypes) {
     // Sorted by key (a JSON object), each located by its pointer; bools become on/off.
     for (const SettingAssignment& s : a) {
         EXPECT_EQ(s.location, "/settings/" + s.key);
-        if (s.key == "russian_roulette") { EXPECT_EQ(s.value, "on"); }
-        if (s.key == "light_stratify") { EXPECT_EQ(s.value, "off"); }
-        if (s.key == "spp") { EXPECT_EQ(s.value, "3"); }
-        if (s.key == "max_depth") { EXPECT_EQ(s.value, "-1"); }
-        if (s.key == "nee") { EXPECT_EQ(s.value, "on"); }
+        if (s.key == "russian_roulette") {
+            EXPECT_EQ(s.value, "on");
+        }
+        if (s.key == "light_stratify") {
+            EXPECT_EQ(s.value, "off");
+        }
+        if (s.key == "spp") {
+            EXPECT_EQ(s.value, "3");
+        }
+        if (s.key == "max_depth") {
+            EXPECT_EQ(s.value, "-1");
+        }
+        if (s.key == "nee") {
+            EXPECT_EQ(s.value, "on");
+        }
     }
     RenderSettings rs;
     ASSERT_NO_THROW(apply_settings(rs, a));
@@ -328,7 +370,8 @@ TEST(Settings, FromJsonRejectsWrongTypes) {
         // Right type, bad value: apply_setting's message without the key.
         {"spp", 0, "expected an integer in [1, 16777216], got '0'"},
         {"seed", -1, "expected an integer in [0, 9007199254740992], got '-1'"},
-        {"seed", json(18446744073709551615ull), "expected an integer in [0, 9007199254740992], got '18446744073709551615'"},
+        {"seed", json(18446744073709551615ull),
+         "expected an integer in [0, 9007199254740992], got '18446744073709551615'"},
         {"gamma", 1e39, "expected a finite number in [0.01, 100], got '1e+39'"},
         {"nee", "sometimes", "expected one of off, on, mis; got 'sometimes'"},
         {"sampler", "Centered", "expected one of centered, independent; got 'Centered'"},
@@ -356,15 +399,19 @@ TEST(Settings, FromJsonEmptyChoiceNamesTheChoices) {
 TEST(Settings, FromJsonCollectsEveryError) {
     std::vector<Diagnostic> errors;
     const auto out = settings_from_json(
-        json::parse(R"({"sp": 4, "spp": "4", "nee": "maybe", "gamma": 2.0, "a/b~c": 1, "integrator": "direct"})"),
+        json::parse(
+            R"({"sp": 4, "spp": "4", "nee": "maybe", "gamma": 2.0, "a/b~c": 1, "integrator": "direct"})"),
         "/settings", errors);
     ASSERT_EQ(out.size(), 2u);  // gamma, integrator
     ASSERT_EQ(errors.size(), 4u);
     std::set<std::string> where;
     for (const Diagnostic& d : errors) where.insert(d.location);
-    EXPECT_EQ(where, (std::set<std::string>{"/settings/sp", "/settings/spp", "/settings/nee", "/settings/a~1b~0c"}));
+    EXPECT_EQ(where, (std::set<std::string>{"/settings/sp", "/settings/spp", "/settings/nee",
+                                            "/settings/a~1b~0c"}));
     for (const Diagnostic& d : errors)
-        if (d.location == "/settings/sp") { EXPECT_EQ(d.message, "unknown setting 'sp'; did you mean 'spp'?"); }
+        if (d.location == "/settings/sp") {
+            EXPECT_EQ(d.message, "unknown setting 'sp'; did you mean 'spp'?");
+        }
 }
 
 TEST(Settings, FromJsonNotAnObject) {
@@ -404,23 +451,26 @@ TEST(Settings, ClosestName) {
     EXPECT_EQ(closest_name("maxdepth", keys), "max_depth");
     EXPECT_EQ(closest_name("seeds", keys), "seed");
     EXPECT_EQ(closest_name("samplers", keys), "sampler");
-    EXPECT_EQ(closest_name("integ", keys), "integrator");           // truncated: common prefix
-    EXPECT_EQ(closest_name("technique", keys), "technique_aovs");   // truncated
+    EXPECT_EQ(closest_name("integ", keys), "integrator");            // truncated: common prefix
+    EXPECT_EQ(closest_name("technique", keys), "technique_aovs");    // truncated
     EXPECT_EQ(closest_name("integrator_kind", keys), "integrator");  // extended
-    EXPECT_EQ(closest_name("spp", keys), "spp");                    // exact
+    EXPECT_EQ(closest_name("spp", keys), "spp");                     // exact
     EXPECT_FALSE(closest_name("xyz", keys).has_value());
     EXPECT_FALSE(closest_name("resolution", keys).has_value());
     EXPECT_FALSE(closest_name("", keys).has_value());
     EXPECT_FALSE(closest_name("in", keys).has_value());  // 2 letters: no prefix rule
     EXPECT_FALSE(closest_name("spp", {}).has_value());
     // The nearest of several candidates wins.
-    EXPECT_EQ(closest_name("radus", {"type", "center", "radius", "material", "transform"}), "radius");
+    EXPECT_EQ(closest_name("radus", {"type", "center", "radius", "material", "transform"}),
+              "radius");
     EXPECT_EQ(closest_name("colour", {"color", "colours"}), "color");
 }
 
 // ---- settings files (api/scene_loader.h) ----
 
-fs::path json_data(const std::string& name) { return test::source_dir() / "tests" / "data" / "json" / name; }
+fs::path json_data(const std::string& name) {
+    return test::source_dir() / "tests" / "data" / "json" / name;
+}
 
 TEST(Settings, LoadSettingsFilePlainAndWrapped) {
     const fs::path plain = json_data("settings_plain.json");
@@ -436,7 +486,8 @@ TEST(Settings, LoadSettingsFilePlainAndWrapped) {
     const fs::path wrapped = json_data("settings_wrapped.json");
     const auto b = load_settings_file(wrapped);
     ASSERT_EQ(b.size(), 2u);
-    for (const SettingAssignment& s : b) EXPECT_EQ(s.location, wrapped.string() + ": /settings/" + s.key);
+    for (const SettingAssignment& s : b)
+        EXPECT_EQ(s.location, wrapped.string() + ": /settings/" + s.key);
 }
 
 TEST(Settings, LoadSettingsFileErrors) {

@@ -28,10 +28,13 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     const auto suite = tiny_suite();
     const auto out = scratch("bench_results.json");
     std::filesystem::remove(out);
-    const RunResult r = run_mist("bench --suite " + q(suite) + " --strategies cosine,mis --spp 2 --reference-spp 4 "
-                                 "--threads 2 --raw-seconds 0 --note 'cli test' -o " + q(out));
+    const RunResult r = run_mist("bench --suite " + q(suite) +
+                                 " --strategies cosine,mis --spp 2 --reference-spp 4 "
+                                 "--threads 2 --raw-seconds 0 --note 'cli test' -o " +
+                                 q(out));
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    for (const char* h : {"scene", "strategy", "spp", "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency"})
+    for (const char* h :
+         {"scene", "strategy", "spp", "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency"})
         EXPECT_NE(r.output.find(h), std::string::npos) << h << "\n" << r.output;
     EXPECT_NE(r.output.find("tiny_box"), std::string::npos) << r.output;
 
@@ -55,8 +58,8 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     EXPECT_EQ(s["strategies"][0]["name"], "cosine");
     EXPECT_EQ(s["strategies"][1]["name"], "mis");
     for (const nlohmann::json& st : s["strategies"]) {
-        for (const char* k : {"name", "spp", "seconds", "msamples_per_second", "mrays_per_second", "relmse",
-                              "efficiency", "efficiency_ratio", "raw_ratio"})
+        for (const char* k : {"name", "spp", "seconds", "msamples_per_second", "mrays_per_second",
+                              "relmse", "efficiency", "efficiency_ratio", "raw_ratio"})
             EXPECT_TRUE(st.contains(k)) << k;
         EXPECT_EQ(st["spp"], 2);
         EXPECT_GE(st["relmse"].get<double>(), 0);
@@ -66,7 +69,8 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
 
 TEST(BenchCli, BadSuiteExitsWithTwo) {
     const auto out = scratch("bench_bad.json");
-    RunResult r = run_mist("bench --suite " + q(scratch("no_such_suite")) + " --spp 1 -o " + q(out));
+    RunResult r =
+        run_mist("bench --suite " + q(scratch("no_such_suite")) + " --spp 1 -o " + q(out));
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("--suite"), std::string::npos) << r.output;
 

@@ -10,7 +10,9 @@
 namespace mist::test {
 
 /// The mist binary with `args` (a shell command line after the program name).
-inline RunResult run_mist(const std::string& args) { return run_command(std::string(MIST_BINARY) + " " + args); }
+inline RunResult run_mist(const std::string& args) {
+    return run_command(std::string(MIST_BINARY) + " " + args);
+}
 
 inline std::filesystem::path scratch(const std::string& name) {
     const auto dir = output_dir() / "cli";
@@ -24,6 +26,8 @@ inline std::filesystem::path write_file(const std::string& name, const std::stri
     return p;
 }
 
-inline std::string q(const std::filesystem::path& p) { return "'" + p.string() + "'"; }
+inline std::string q(const std::filesystem::path& p) {
+    return "'" + p.string() + "'";
+}
 
 }  // namespace mist::test

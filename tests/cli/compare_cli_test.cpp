@@ -18,12 +18,14 @@ TEST(CompareCli, WritesReportAndImages) {
     const auto scene = write_file("compare_box.test", kBox);
     const auto dir = scratch("compare_out");
     std::filesystem::remove_all(dir);
-    const RunResult r = run_mist("compare " + q(scene) + " --strategies cosine,mis --spp 4 --reference-spp 16 "
-                                 "--seed 3 --threads 2 --set max_depth=2 -o " + q(dir));
+    const RunResult r = run_mist("compare " + q(scene) +
+                                 " --strategies cosine,mis --spp 4 --reference-spp 16 "
+                                 "--seed 3 --threads 2 --set max_depth=2 -o " +
+                                 q(dir));
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    for (const char* f : {"report.json", "report.html", "grid.png", "convergence.svg", "reference.exr",
-                          "reference.png", "cosine.exr", "cosine.png", "cosine_error.png", "mis.exr", "mis.png",
-                          "mis_error.png"})
+    for (const char* f : {"report.json", "report.html", "grid.png", "convergence.svg",
+                          "reference.exr", "reference.png", "cosine.exr", "cosine.png",
+                          "cosine_error.png", "mis.exr", "mis.png", "mis_error.png"})
         EXPECT_TRUE(std::filesystem::exists(dir / f)) << f;
     std::ifstream f(dir / "report.json");
     const nlohmann::json j = nlohmann::json::parse(f);
@@ -40,7 +42,8 @@ TEST(CompareCli, WritesReportAndImages) {
 TEST(CompareCli, EqualTimeWithoutReferenceUsesTheVarianceEstimate) {
     const auto scene = write_file("compare_box.test", kBox);
     const auto dir = scratch("compare_time");
-    const RunResult r = run_mist("compare " + q(scene) + " --strategies mis --seconds 0.2 -o " + q(dir));
+    const RunResult r =
+        run_mist("compare " + q(scene) + " --strategies mis --seconds 0.2 -o " + q(dir));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     std::ifstream f(dir / "report.json");
     const nlohmann::json j = nlohmann::json::parse(f);
@@ -52,14 +55,16 @@ TEST(CompareCli, EqualTimeWithoutReferenceUsesTheVarianceEstimate) {
 TEST(CompareCli, BadInputExitsWithTwo) {
     const auto scene = write_file("compare_box.test", kBox);
     const auto dir = scratch("compare_bad");
-    RunResult r = run_mist("compare " + q(scene) + " --strategies uniform,cosin --spp 2 -o " + q(dir));
+    RunResult r =
+        run_mist("compare " + q(scene) + " --strategies uniform,cosin --spp 2 -o " + q(dir));
     EXPECT_EQ(r.exit_code, 2) << r.output;
     EXPECT_NE(r.output.find("did you mean 'cosine'"), std::string::npos) << r.output;
     r = run_mist("compare " + q(scene) + " --spp 2 --seconds 1 -o " + q(dir));
     EXPECT_EQ(r.exit_code, 2) << r.output;
     r = run_mist("compare " + q(scene) + " -o " + q(dir));
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    r = run_mist("compare " + q(scene) + " --spp 2 --reference-spp 4 --reference x.exr -o " + q(dir));
+    r = run_mist("compare " + q(scene) + " --spp 2 --reference-spp 4 --reference x.exr -o " +
+                 q(dir));
     EXPECT_EQ(r.exit_code, 2) << r.output;
 }
 

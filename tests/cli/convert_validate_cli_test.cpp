@@ -29,7 +29,8 @@ TEST(ConvertCli, CourseSceneConvertsToJsonThatRendersTheSameImage) {
     ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(a) + common).exit_code, 0);
     r = run_mist("render " + q(json_path) + " -o " + q(b) + common);
     ASSERT_EQ(r.exit_code, 0) << r.output;
-    EXPECT_TRUE(read_image(a).pixels == read_image(b).pixels) << "the converted scene renders differently";
+    EXPECT_TRUE(read_image(a).pixels == read_image(b).pixels)
+        << "the converted scene renders differently";
 }
 
 TEST(ConvertCli, WritesToStandardOutputAndRefusesOtherFormats) {
@@ -57,9 +58,13 @@ TEST(ValidateCli, GoodSceneSummaryAndBadSceneLocatedErrors) {
     r = run_mist("validate " + q(bad));
     EXPECT_EQ(r.exit_code, 2) << r.output;
     // Every problem is reported, each with its JSON pointer.
-    EXPECT_NE(r.output.find("/materials/glass/roughness: must be >= 0"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("/objects/0/material: unknown material 'glas'; did you mean 'glass'?"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("/objects/1/file: file not found: bunny.obj"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("/materials/glass/roughness: must be >= 0"), std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("/objects/0/material: unknown material 'glas'; did you mean 'glass'?"),
+              std::string::npos)
+        << r.output;
+    EXPECT_NE(r.output.find("/objects/1/file: file not found: bunny.obj"), std::string::npos)
+        << r.output;
 
     const auto syntax = write_file("syntax.json", "{\n  \"version\": 1,\n  \"camera\": [,]\n}\n");
     r = run_mist("validate " + q(syntax));
@@ -69,22 +74,26 @@ TEST(ValidateCli, GoodSceneSummaryAndBadSceneLocatedErrors) {
 
 TEST(RenderCli, SettingsFileAppliesAndIsLocatedOnError) {
     const auto scene = source_dir() / "scenes" / "cornell_box.json";
-    const auto settings = write_file("settings.json", R"({"spp": 1, "max_depth": 2, "gamma": 1.5})");
+    const auto settings =
+        write_file("settings.json", R"({"spp": 1, "max_depth": 2, "gamma": 1.5})");
     const auto stats = scratch("settings_stats.json");
-    RunResult r = run_mist("render " + q(scene) + " --settings " + q(settings) + " -o " + q(scratch("s.png")) +
-                           " --stats " + q(stats) + " --set gamma=2");
+    RunResult r = run_mist("render " + q(scene) + " --settings " + q(settings) + " -o " +
+                           q(scratch("s.png")) + " --stats " + q(stats) + " --set gamma=2");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const nlohmann::json j = nlohmann::json::parse(read_text(stats));
     EXPECT_EQ(j["spp"], 1);
     EXPECT_EQ(j["settings"]["max_depth"], 2);
     EXPECT_EQ(j["settings"]["gamma"], 2.0);  // --set wins over the settings file
 
-    const auto bad = write_file("bad_settings.json", R"({"spp": "many", "nee": "sometimes", "sp": 3})");
+    const auto bad =
+        write_file("bad_settings.json", R"({"spp": "many", "nee": "sometimes", "sp": 3})");
     r = run_mist("render " + q(scene) + " --settings " + q(bad));
     EXPECT_EQ(r.exit_code, 2);
-    EXPECT_NE(r.output.find("bad_settings.json: /spp: must be an integer"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("bad_settings.json: /spp: must be an integer"), std::string::npos)
+        << r.output;
     EXPECT_NE(r.output.find("/nee: expected one of off, on, mis"), std::string::npos) << r.output;
-    EXPECT_NE(r.output.find("/sp: unknown setting 'sp'; did you mean 'spp'?"), std::string::npos) << r.output;
+    EXPECT_NE(r.output.find("/sp: unknown setting 'sp'; did you mean 'spp'?"), std::string::npos)
+        << r.output;
 }
 
 }  // namespace

@@ -50,7 +50,8 @@ TEST(RenderCli, DefaultOutputIsTheScenesOutputName) {
     const auto scene = write_file("default-output/scene.test", kSmallScene);
     std::filesystem::remove(dir / "small.png");
     // Run from inside the scene's folder: the output lands in the working directory.
-    const RunResult r = run_command("cd " + q(dir) + " && " + MIST_BINARY + " render scene.test --spp 1");
+    const RunResult r =
+        run_command("cd " + q(dir) + " && " + MIST_BINARY + " render scene.test --spp 1");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     const ImageData img = read_image(dir / "small.png");
     EXPECT_EQ(img.width, 32);
@@ -65,10 +66,11 @@ TEST(RenderCli, StatsFileHasEveryPromisedKey) {
     ASSERT_EQ(r.exit_code, 0) << r.output;
     std::ifstream f(stats);
     const nlohmann::json j = nlohmann::json::parse(f);
-    for (const char* key : {"spp", "seconds", "rays", "samples_per_second", "rays_per_second",
-                            "mean_variance", "mean_relative_variance", "invalid_samples", "settings"})
+    for (const char* key :
+         {"spp", "seconds", "rays", "samples_per_second", "rays_per_second", "mean_variance",
+          "mean_relative_variance", "invalid_samples", "settings"})
         EXPECT_TRUE(j.contains(key)) << key;
-    EXPECT_EQ(j["spp"], 4);  // from the scene file
+    EXPECT_EQ(j["spp"], 4);                               // from the scene file
     EXPECT_EQ(j["settings"]["russian_roulette"], false);  // --set wins over the file
     EXPECT_EQ(j["settings"]["nee"], "mis");
     EXPECT_EQ(j["settings"]["sampler"], "centered");  // course default for .test files
@@ -95,13 +97,16 @@ TEST(RenderCli, TimeBudgetReportsTheSppReached) {
 TEST(RenderCli, SameSeedSameImageForAnyThreadCount) {
     const auto scene = write_file("threads.test", kSmallScene);
     const auto a = scratch("threads1.exr"), b = scratch("threads2.exr");
-    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(a) + " --threads 1 --seed 7").exit_code, 0);
-    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(b) + " --threads 2 --seed 7").exit_code, 0);
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(a) + " --threads 1 --seed 7").exit_code,
+              0);
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(b) + " --threads 2 --seed 7").exit_code,
+              0);
     const ImageData ia = read_image(a), ib = read_image(b);
     ASSERT_EQ(ia.pixels.size(), ib.pixels.size());
     EXPECT_TRUE(ia.pixels == ib.pixels);
     const auto c = scratch("threads-seed8.exr");
-    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(c) + " --threads 2 --seed 8").exit_code, 0);
+    ASSERT_EQ(run_mist("render " + q(scene) + " -o " + q(c) + " --threads 2 --seed 8").exit_code,
+              0);
     EXPECT_FALSE(read_image(c).pixels == ia.pixels) << "the seed has no effect";
 }
 
@@ -113,16 +118,20 @@ struct BadInputCase {
 
 TEST(RenderCli, BadInputGivesOneLocatedLineAndExitCode2) {
     const auto good = write_file("good.test", kSmallScene);
-    const auto broken = write_file("broken.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nvertex 1 2\n");
-    const auto unknown = write_file("unknown.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nsphre 0 0 0 1\n");
+    const auto broken =
+        write_file("broken.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nvertex 1 2\n");
+    const auto unknown =
+        write_file("unknown.test", "size 10 10\ncamera 0 0 1 0 0 0 0 1 0 45\nsphre 0 0 0 1\n");
     const BadInputCase cases[] = {
         {"missing file", "render " + q(scratch("nope.test")), "nope.test"},
         {"malformed line", "render " + q(broken), "broken.test:3"},
         {"unknown command", "render " + q(unknown), "did you mean 'sphere'"},
         {"unknown setting", "render " + q(good) + " --set spp_count=3", "did you mean 'spp'"},
-        {"bad setting value", "render " + q(good) + " --set nee=maybe", "nee: expected one of off, on, mis"},
+        {"bad setting value", "render " + q(good) + " --set nee=maybe",
+         "nee: expected one of off, on, mis"},
         {"not key=value", "render " + q(good) + " --set spp", "expected key=value"},
-        {"bad output format", "render " + q(good) + " -o " + q(scratch("x.bmp")), "unsupported image format"},
+        {"bad output format", "render " + q(good) + " -o " + q(scratch("x.bmp")),
+         "unsupported image format"},
         {"bad spp", "render " + q(good) + " --spp 0", "spp"},
         {"unknown format", "render " + q(write_file("scene.xyz", "")), "unsupported scene format"},
     };

@@ -77,7 +77,8 @@ TEST(ServerConcurrency, HundredJobsFromEightClientsNoneLostOrDuplicated) {
         previous = id;
         const auto it = by_id.find(id);
         ASSERT_NE(it, by_id.end()) << "listed a job nobody submitted: " << j.dump();
-        EXPECT_EQ(j["name"], "job-" + std::to_string(it->second)) << "job " << id << " holds another request";
+        EXPECT_EQ(j["name"], "job-" + std::to_string(it->second))
+            << "job " << id << " holds another request";
         EXPECT_EQ(j["status"], "succeeded");
         EXPECT_EQ(j["attempts"], 1);
         EXPECT_EQ(j["settings"]["max_depth"], 1 + it->second % 3);
@@ -118,13 +119,16 @@ TEST(ServerConcurrency, CanceledJobsStayCanceledUnderLoad) {
                 const int64_t id = job_id(r.json_body());
                 const Reply c = server.post("/v1/jobs/" + std::to_string(id) + ":cancel", "", "");
                 std::lock_guard lock(mutex);
-                if (c.status == 200) cancel_answer[id] = c.json_body().value("status", "");
-                else if (c.status != 409) problems.push_back("cancel: " + c.describe());
+                if (c.status == 200)
+                    cancel_answer[id] = c.json_body().value("status", "");
+                else if (c.status != 409)
+                    problems.push_back("cancel: " + c.describe());
             }
         });
     for (int t = 0; t < kLoaders; ++t)
         threads.emplace_back([&] {
-            for (int i = 0; i < 100 && !stop; ++i) server.post_json("/v1/jobs", cornell_job(16, 16, 1));
+            for (int i = 0; i < 100 && !stop; ++i)
+                server.post_json("/v1/jobs", cornell_job(16, 16, 1));
         });
     for (int t = 0; t < kCancelers; ++t) threads[size_t(t)].join();
     stop = true;
@@ -133,7 +137,8 @@ TEST(ServerConcurrency, CanceledJobsStayCanceledUnderLoad) {
 
     // Let everything settle, then compare.
     const double deadline = now_s() + 60;
-    while (now_s() < deadline && (!server.list_all(500, "queued").empty() || !server.list_all(500, "running").empty()))
+    while (now_s() < deadline &&
+           (!server.list_all(500, "queued").empty() || !server.list_all(500, "running").empty()))
         std::this_thread::sleep_for(std::chrono::milliseconds(100));
     int resurrected = 0;
     std::string example;
@@ -154,7 +159,8 @@ TEST(ServerConcurrency, CanceledJobsStayCanceledUnderLoad) {
             n += p.value("mist_jobs_finished_total", {{"status", s}}).value_or(-1);
         return n;
     };
-    const PromText m = server.metrics_when([&](const PromText& p) { return finished_total(p) >= double(all.size()); });
+    const PromText m = server.metrics_when(
+        [&](const PromText& p) { return finished_total(p) >= double(all.size()); });
     const double finished = finished_total(m);
     EXPECT_EQ(m.value("mist_jobs_submitted_total"), double(all.size()));
     EXPECT_EQ(finished, double(all.size())) << "finished counters do not add up to the jobs";

@@ -86,7 +86,8 @@ TEST(ServerDurability, KillNineWithJobsQueuedAndRunningLosesNothing) {
     EXPECT_EQ(finished_after, finished_before);
     const Reply exr_after = second.get("/v1/jobs/" + std::to_string(finished) + "/image.exr");
     EXPECT_EQ(exr_after.status, 200);
-    EXPECT_TRUE(exr_after.body == exr_before.body) << "image.exr of a finished job changed across the crash";
+    EXPECT_TRUE(exr_after.body == exr_before.body)
+        << "image.exr of a finished job changed across the crash";
 
     // Ids are never reused, even the newest one deleted.
     int64_t max_id = 0;
@@ -127,11 +128,14 @@ TEST(ServerDurability, SigtermStopsGracefullyAndTheRunningJobRunsAgain) {
         for (int i = 0; i < 2000 && !stop; ++i) {
             const Reply r = first.post_json("/v1/jobs", cornell_job(16, 16, 1));
             std::lock_guard lock(mutex);
-            if (r.status == 202) accepted.push_back(job_id(r.json_body()));
+            if (r.status == 202)
+                accepted.push_back(job_id(r.json_body()));
             else if (r.status == 503) {
                 ++unavailable;
-                if (r.error_code() != "shutting_down" || !r.has_header("Retry-After")) bad.push_back(r.describe());
-            } else if (r.status != -1) bad.push_back(r.describe());
+                if (r.error_code() != "shutting_down" || !r.has_header("Retry-After"))
+                    bad.push_back(r.describe());
+            } else if (r.status != -1)
+                bad.push_back(r.describe());
             std::this_thread::sleep_for(std::chrono::milliseconds(2));
         }
     });
@@ -142,7 +146,8 @@ TEST(ServerDurability, SigtermStopsGracefullyAndTheRunningJobRunsAgain) {
     EXPECT_EQ(rc, 0) << "SIGTERM: exit status";
     EXPECT_LT(first.last_stop_seconds(), 5.0) << "SIGTERM took too long";
     for (const std::string& b : bad) ADD_FAILURE() << "answer during shutdown: " << b;
-    std::printf("[          ] shutdown: %zu POSTs accepted, %d answered 503\n", accepted.size(), unavailable);
+    std::printf("[          ] shutdown: %zu POSTs accepted, %d answered 503\n", accepted.size(),
+                unavailable);
 
     MistServer second(dir / "data", args);
     second.start();
@@ -150,7 +155,8 @@ TEST(ServerDurability, SigtermStopsGracefullyAndTheRunningJobRunsAgain) {
     EXPECT_EQ(m["attempts"], 2);
     EXPECT_EQ(m["progress"]["spp_done"], spp);
     EXPECT_EQ(second.wait_status(queued, "succeeded", 30)["attempts"], 1);
-    for (int64_t id : accepted) EXPECT_EQ(second.wait_finished(id, 60)["status"], "succeeded") << id;
+    for (int64_t id : accepted)
+        EXPECT_EQ(second.wait_finished(id, 60)["status"], "succeeded") << id;
     EXPECT_EQ(second.get("/readyz").status, 200);
     EXPECT_EQ(second.terminate(), 0);
 }

@@ -14,10 +14,12 @@ namespace {
 namespace fs = std::filesystem;
 
 /// `r` is an error answer with this status and code in the API's shape.
-void expect_error(const Reply& r, int status, const std::string& code, const std::string& context = "") {
+void expect_error(const Reply& r, int status, const std::string& code,
+                  const std::string& context = "") {
     SCOPED_TRACE(context);
     EXPECT_EQ(r.status, status) << r.describe();
-    EXPECT_EQ(r.header("Content-Type").rfind("application/json", 0), 0u) << r.header("Content-Type");
+    EXPECT_EQ(r.header("Content-Type").rfind("application/json", 0), 0u)
+        << r.header("Content-Type");
     const json j = json::parse(r.body, nullptr, false);
     ASSERT_TRUE(j.is_object() && j.contains("error") && j["error"].is_object()) << r.describe();
     EXPECT_EQ(j["error"].value("code", ""), code) << r.describe();
@@ -65,17 +67,21 @@ TEST(ServerErrors, TokenFileRequiresBearerTokenOnV1Only) {
     Reply r = server.get("/v1/jobs");
     expect_error(r, 401, "unauthorized", "no token");
     EXPECT_EQ(r.header("WWW-Authenticate"), "Bearer");
-    expect_error(server.get("/v1/jobs", {{"Authorization", "Bearer wrong-token-0123456789abcdef"}}), 401,
-                 "unauthorized", "wrong token");
-    expect_error(server.get("/v1/jobs", {{"Authorization", "Bearer " + token + "x"}}), 401, "unauthorized", "longer");
-    expect_error(server.get("/v1/jobs", {{"Authorization", token}}), 401, "unauthorized", "no Bearer prefix");
+    expect_error(server.get("/v1/jobs", {{"Authorization", "Bearer wrong-token-0123456789abcdef"}}),
+                 401, "unauthorized", "wrong token");
+    expect_error(server.get("/v1/jobs", {{"Authorization", "Bearer " + token + "x"}}), 401,
+                 "unauthorized", "longer");
+    expect_error(server.get("/v1/jobs", {{"Authorization", token}}), 401, "unauthorized",
+                 "no Bearer prefix");
     expect_error(server.post_json("/v1/jobs", cornell_job(16, 16, 1)), 401, "unauthorized", "POST");
     expect_error(server.get("/v1/schema"), 401, "unauthorized", "schema");
-    const std::string raw = server.raw("POST /v1/jobs/1:cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    const std::string raw = server.raw(
+        "POST /v1/jobs/1:cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw.rfind("HTTP/1.1 401", 0), 0u) << "body-less cancel skips authentication: " << raw;
 
     // Probes stay open.
-    for (const char* p : {"/healthz", "/readyz", "/metrics"}) EXPECT_EQ(server.get(p).status, 200) << p;
+    for (const char* p : {"/healthz", "/readyz", "/metrics"})
+        EXPECT_EQ(server.get(p).status, 200) << p;
 
     const httplib::Headers auth = {{"Authorization", "Bearer " + token}};
     r = server.get("/v1/jobs", auth);
@@ -96,28 +102,34 @@ TEST(ServerErrors, TokenFileRequiresBearerTokenOnV1Only) {
 TEST(ServerErrors, NotFoundForUnknownJobsRoutesAndIds) {
     MistServer server(fresh_test_dir() / "data", {"--threads", "1"});
     server.start();
-    for (const char* p : {"/v1/jobs/424242", "/v1/jobs/424242/image.exr", "/v1/jobs/424242/preview.png",
-                          "/v1/jobs/424242/events", "/v1/jobs/0", "/v1/jobs/99999999999999999999999999",
-                          "/v1/jobs/abc", "/v1/jobs/-1", "/v1/jobs/1/image.jpg", "/v2/jobs", "/nothing/here"})
+    for (const char* p :
+         {"/v1/jobs/424242", "/v1/jobs/424242/image.exr", "/v1/jobs/424242/preview.png",
+          "/v1/jobs/424242/events", "/v1/jobs/0", "/v1/jobs/99999999999999999999999999",
+          "/v1/jobs/abc", "/v1/jobs/-1", "/v1/jobs/1/image.jpg", "/v2/jobs", "/nothing/here"})
         expect_error(server.get(p), 404, "not_found", p);
     expect_error(server.del("/v1/jobs/424242"), 404, "not_found", "DELETE");
     expect_error(server.del("/v1/jobs/abc"), 404, "not_found", "DELETE abc");
     expect_error(server.post("/v1/jobs/424242:cancel", "", ""), 404, "not_found", "cancel");
-    expect_error(server.post("/v1/jobs/99999999999999999999:cancel", "", ""), 404, "not_found", "cancel huge");
+    expect_error(server.post("/v1/jobs/99999999999999999999:cancel", "", ""), 404, "not_found",
+                 "cancel huge");
     const Reply r = server.get("/v2/jobs");
-    EXPECT_NE(r.body.find("/v2/jobs"), std::string::npos) << "the message names the path: " << r.describe();
+    EXPECT_NE(r.body.find("/v2/jobs"), std::string::npos)
+        << "the message names the path: " << r.describe();
 }
 
 TEST(ServerErrors, BodyTooLargeIs413) {
     MistServer server(fresh_test_dir() / "data", {"--threads", "1", "--max-body", "2048"});
     server.start();
     // Small enough: accepted.
-    const std::string small = json{{"scene_text", quad_test_scene(1)}, {"scene_format", "cse168"}}.dump();
+    const std::string small =
+        json{{"scene_text", quad_test_scene(1)}, {"scene_format", "cse168"}}.dump();
     ASSERT_LT(small.size(), 2048u);
     EXPECT_EQ(server.post("/v1/jobs", small).status, 202);
     // Over the limit (valid JSON, otherwise fine): 413.
-    const std::string big =
-        json{{"scene_text", quad_test_scene(1) + "# " + std::string(3000, 'x') + "\n"}, {"scene_format", "cse168"}}.dump();
+    const std::string big = json{
+        {"scene_text", quad_test_scene(1) + "# " + std::string(3000, 'x') + "\n"},
+        {"scene_format",
+         "cse168"}}.dump();
     const Reply r = server.post("/v1/jobs", big);
     expect_error(r, 413, "payload_too_large");
     EXPECT_EQ(server.list_all().size(), 1u);
@@ -128,10 +140,13 @@ TEST(ServerErrors, BodyTooLargeIs413) {
 TEST(ServerErrors, BodyLimitHoldsWithoutContentLength) {
     MistServer server(fresh_test_dir() / "data", {"--threads", "1", "--max-body", "2048"});
     server.start();
-    const std::string big =
-        json{{"scene_text", quad_test_scene(1) + "# " + std::string(3000, 'x') + "\n"}, {"scene_format", "cse168"}}.dump();
-    std::string chunked = "POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
-                          "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
+    const std::string big = json{
+        {"scene_text", quad_test_scene(1) + "# " + std::string(3000, 'x') + "\n"},
+        {"scene_format",
+         "cse168"}}.dump();
+    std::string chunked =
+        "POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\n"
+        "Transfer-Encoding: chunked\r\nConnection: close\r\n\r\n";
     for (size_t i = 0; i < big.size(); i += 1000) {
         const std::string part = big.substr(i, 1000);
         char len[16];
@@ -141,12 +156,16 @@ TEST(ServerErrors, BodyLimitHoldsWithoutContentLength) {
     chunked += "0\r\n\r\n";
     const std::string raw = server.raw(chunked);
     EXPECT_TRUE(raw.rfind("HTTP/1.1 413", 0) == 0 || raw.rfind("HTTP/1.1 411", 0) == 0)
-        << "chunked body of " << big.size() << " bytes over --max-body 2048: " << raw.substr(0, 300);
+        << "chunked body of " << big.size()
+        << " bytes over --max-body 2048: " << raw.substr(0, 300);
     const std::string unframed = server.raw(
-        "POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: application/json\r\nConnection: close\r\n\r\n" + big,
+        "POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Type: "
+        "application/json\r\nConnection: close\r\n\r\n" +
+            big,
         5, /*half_close=*/true);
     EXPECT_FALSE(unframed.rfind("HTTP/1.1 202", 0) == 0)
-        << "body without Content-Length of " << big.size() << " bytes over --max-body 2048: " << unframed.substr(0, 300);
+        << "body without Content-Length of " << big.size()
+        << " bytes over --max-body 2048: " << unframed.substr(0, 300);
     EXPECT_TRUE(server.list_all().empty()) << "a body over the limit was accepted";
 }
 
@@ -154,11 +173,15 @@ TEST(ServerErrors, WrongContentTypeIs415) {
     MistServer server(fresh_test_dir() / "data", {"--threads", "1"});
     server.start();
     const std::string body = cornell_job(16, 16, 1).dump();
-    expect_error(server.post("/v1/jobs", body, "text/plain"), 415, "unsupported_media_type", "text/plain");
-    expect_error(server.post("/v1/jobs", body, "application/x-www-form-urlencoded"), 415, "unsupported_media_type", "form");
-    expect_error(server.post("/v1/jobs:validate", body, "text/plain"), 415, "unsupported_media_type", "validate");
-    const std::string raw = server.raw("POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: " +
-                                       std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body);
+    expect_error(server.post("/v1/jobs", body, "text/plain"), 415, "unsupported_media_type",
+                 "text/plain");
+    expect_error(server.post("/v1/jobs", body, "application/x-www-form-urlencoded"), 415,
+                 "unsupported_media_type", "form");
+    expect_error(server.post("/v1/jobs:validate", body, "text/plain"), 415,
+                 "unsupported_media_type", "validate");
+    const std::string raw =
+        server.raw("POST /v1/jobs HTTP/1.1\r\nHost: 127.0.0.1\r\nContent-Length: " +
+                   std::to_string(body.size()) + "\r\nConnection: close\r\n\r\n" + body);
     EXPECT_EQ(raw.rfind("HTTP/1.1 415", 0), 0u) << "no Content-Type: " << raw.substr(0, 300);
     EXPECT_TRUE(server.list_all().empty());
     EXPECT_EQ(server.post("/v1/jobs", body, "application/json; charset=utf-8").status, 202);
@@ -168,7 +191,8 @@ TEST(ServerErrors, InvalidSceneIs422WithJsonPointersToEveryProblem) {
     MistServer server(fresh_test_dir() / "data", {"--threads", "1", "--max-spp", "1000"});
     server.start();
     json body = cornell_job(16, 16, 1);
-    body["scene"]["materials"]["x"] = {{"type", "ggx"}, {"kd", {0, 0, 0}}, {"ks", {1, 1, 1}}, {"roughness", -1}};
+    body["scene"]["materials"]["x"] = {
+        {"type", "ggx"}, {"kd", {0, 0, 0}}, {"ks", {1, 1, 1}}, {"roughness", -1}};
     body["settings"]["spp"] = 0;
     Reply r = server.post_json("/v1/jobs", body);
     expect_error(r, 422, "invalid_request");
@@ -219,8 +243,10 @@ TEST(ServerErrors, InvalidSceneIs422WithJsonPointersToEveryProblem) {
         expect_error(r, 422, "invalid_request", c.path);
         EXPECT_EQ(error_path(r), c.path) << r.describe();
     }
-    r = server.post_json("/v1/jobs", {{"scene_text", "size 16 16\nbogus 1 2 3\n"}, {"scene_format", "cse168"}});
-    EXPECT_NE(r.body.find("line 2"), std::string::npos) << "the .test line is in the message: " << r.describe();
+    r = server.post_json("/v1/jobs",
+                         {{"scene_text", "size 16 16\nbogus 1 2 3\n"}, {"scene_format", "cse168"}});
+    EXPECT_NE(r.body.find("line 2"), std::string::npos)
+        << "the .test line is in the message: " << r.describe();
     r = server.post_json("/v1/jobs:validate", body);
     expect_error(r, 422, "invalid_request", "validate");
     EXPECT_TRUE(server.list_all().empty()) << "an invalid submission was queued";
@@ -244,17 +270,21 @@ TEST(ServerErrors, ObjFilesOutsideTheScenesFolderAre422) {
 
     auto with_obj = [](const std::string& file) {
         json body = cornell_job(16, 16, 1);
-        body["scene"]["objects"].push_back({{"type", "obj"}, {"file", file}, {"material", "white"},
-                                            {"transform", json::array({json{{"scale", {0.2, 0.2, 0.2}}}})}});
+        body["scene"]["objects"].push_back(
+            {{"type", "obj"},
+             {"file", file},
+             {"material", "white"},
+             {"transform", json::array({json{{"scale", {0.2, 0.2, 0.2}}}})}});
         return body;
     };
     const size_t index = cornell_scene(16, 16)["objects"].size();
     const std::string pointer = "/scene/objects/" + std::to_string(index) + "/file";
     const int64_t ok = job_id(server.submit(with_obj("meshes/cube.obj")));
     EXPECT_EQ(server.wait_finished(ok)["status"], "succeeded");
-    for (const std::string& bad : {std::string("../outside/cube.obj"), std::string("meshes/../../outside/cube.obj"),
-                                   (outside / "cube.obj").string(), std::string("escape.obj"),
-                                   std::string("linkdir/cube.obj"), std::string("meshes/missing.obj")}) {
+    for (const std::string& bad :
+         {std::string("../outside/cube.obj"), std::string("meshes/../../outside/cube.obj"),
+          (outside / "cube.obj").string(), std::string("escape.obj"),
+          std::string("linkdir/cube.obj"), std::string("meshes/missing.obj")}) {
         const Reply r = server.post_json("/v1/jobs", with_obj(bad));
         expect_error(r, 422, "invalid_request", bad);
         EXPECT_EQ(error_path(r), pointer) << bad << ": " << r.describe();
@@ -263,7 +293,8 @@ TEST(ServerErrors, ObjFilesOutsideTheScenesFolderAre422) {
 }
 
 TEST(ServerErrors, FullQueueIs429WithRetryAfter) {
-    MistServer server(fresh_test_dir() / "data", {"--threads", "1", "--workers", "1", "--max-queue", "2"});
+    MistServer server(fresh_test_dir() / "data",
+                      {"--threads", "1", "--workers", "1", "--max-queue", "2"});
     server.start();
     const int64_t running = job_id(server.submit(long_job()));
     server.wait_rendering(running);  // it left the queue
@@ -278,14 +309,15 @@ TEST(ServerErrors, FullQueueIs429WithRetryAfter) {
     EXPECT_EQ(r.status, 202) << r.describe();
     EXPECT_EQ(job_id(r.json_body()), job_id(q1));
     // The same key with another body while full: still a conflict, not "full".
-    expect_error(server.post_json("/v1/jobs", cornell_job(16, 16, 4), {{"Idempotency-Key", "q1"}}), 422,
-                 "idempotency_conflict");
+    expect_error(server.post_json("/v1/jobs", cornell_job(16, 16, 4), {{"Idempotency-Key", "q1"}}),
+                 422, "idempotency_conflict");
     PromText m = parse_prometheus(server.metrics_text());
     EXPECT_EQ(m.value("mist_queue_depth"), 2.0);
     EXPECT_EQ(m.value("mist_running_jobs"), 1.0);
 
     // Room again after a cancel.
-    EXPECT_EQ(server.post("/v1/jobs/" + std::to_string(job_id(q2)) + ":cancel", "", "").status, 200);
+    EXPECT_EQ(server.post("/v1/jobs/" + std::to_string(job_id(q2)) + ":cancel", "", "").status,
+              200);
     const int64_t q3 = job_id(server.submit(cornell_job(16, 16, 3)));
     EXPECT_EQ(server.list_all().size(), 4u);
     EXPECT_EQ(server.post("/v1/jobs/" + std::to_string(running) + ":cancel", "", "").status, 200);

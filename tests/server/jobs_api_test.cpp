@@ -37,16 +37,19 @@ void expect_succeeded_resource(const json& j, int w, int h, int spp, const std::
     EXPECT_EQ(j["progress"]["spp_done"], spp);
     EXPECT_EQ(j["progress"]["spp_total"], spp);
     EXPECT_DOUBLE_EQ(j["progress"]["fraction"].get<double>(), 1.0);
-    for (const char* t : {"created_at", "started_at", "finished_at"}) EXPECT_TRUE(is_timestamp(j[t])) << t << ": " << j[t];
-    if (is_timestamp(j["created_at"]) && is_timestamp(j["started_at"]) && is_timestamp(j["finished_at"])) {
+    for (const char* t : {"created_at", "started_at", "finished_at"})
+        EXPECT_TRUE(is_timestamp(j[t])) << t << ": " << j[t];
+    if (is_timestamp(j["created_at"]) && is_timestamp(j["started_at"]) &&
+        is_timestamp(j["finished_at"])) {
         // Same fixed-width format: string order is time order.
         EXPECT_LE(j["created_at"].get<std::string>(), j["started_at"].get<std::string>());
         EXPECT_LE(j["started_at"].get<std::string>(), j["finished_at"].get<std::string>());
     }
     const json& s = j["stats"];
     ASSERT_TRUE(s.is_object()) << j.dump();
-    for (const char* k : {"spp", "seconds", "rays", "samples", "samples_per_second", "rays_per_second", "mean_variance",
-                          "mean_relative_variance", "invalid_samples"})
+    for (const char* k :
+         {"spp", "seconds", "rays", "samples", "samples_per_second", "rays_per_second",
+          "mean_variance", "mean_relative_variance", "invalid_samples"})
         EXPECT_TRUE(s.contains(k)) << "stats." << k << " missing: " << s.dump();
     EXPECT_EQ(s.value("spp", -1), spp);
     EXPECT_EQ(s.value("samples", int64_t(-1)), int64_t(w) * h * spp);
@@ -54,7 +57,8 @@ void expect_succeeded_resource(const json& j, int w, int h, int spp, const std::
     EXPECT_GT(s.value("seconds", 0.0), 0.0);
     EXPECT_GE(s.value("mean_variance", -1.0), 0.0);
     if (s.contains("invalid_samples")) {
-        for (const char* k : {"nan", "inf", "negative"}) EXPECT_EQ(s["invalid_samples"].value(k, -1), 0) << k;
+        for (const char* k : {"nan", "inf", "negative"})
+            EXPECT_EQ(s["invalid_samples"].value(k, -1), 0) << k;
     }
     const json& links = j["links"];
     EXPECT_EQ(links.value("self", ""), self);
@@ -68,7 +72,8 @@ void expect_succeeded_resource(const json& j, int w, int h, int spp, const std::
 }
 
 /// Fetches image.exr and image.png and checks them against each other; returns the EXR.
-ImageData fetch_and_check_images(const MistServer& server, const json& job, int w, int h, int spp, const fs::path& dir) {
+ImageData fetch_and_check_images(const MistServer& server, const json& job, int w, int h, int spp,
+                                 const fs::path& dir) {
     const std::string self = job["links"]["self"];
     const Reply exr = server.get(job["links"]["image.exr"].get<std::string>());
     EXPECT_EQ(exr.status, 200) << exr.describe();
@@ -90,7 +95,8 @@ ImageData fetch_and_check_images(const MistServer& server, const json& job, int 
 
     const int R = e.channel_index("R"), G = e.channel_index("G"), B = e.channel_index("B");
     const int S = e.channel_index("samples");
-    const int V[3] = {e.channel_index("variance.R"), e.channel_index("variance.G"), e.channel_index("variance.B")};
+    const int V[3] = {e.channel_index("variance.R"), e.channel_index("variance.G"),
+                      e.channel_index("variance.B")};
     const float gamma = job["settings"].value("gamma", 2.2f);
     int non_finite = 0, wrong_samples = 0, negative = 0, png_mismatch = 0;
     std::string first_mismatch;
@@ -105,8 +111,9 @@ ImageData fetch_and_check_images(const MistServer& server, const json& job, int 
                 const int got = int(std::lround(p.at(x, y, c) * 255.0f));
                 if (std::abs(expected - got) > 1) {
                     if (png_mismatch++ == 0)
-                        first_mismatch = "(" + std::to_string(x) + "," + std::to_string(y) + "," + std::to_string(c) +
-                                         "): png " + std::to_string(got) + ", exr maps to " + std::to_string(expected);
+                        first_mismatch = "(" + std::to_string(x) + "," + std::to_string(y) + "," +
+                                         std::to_string(c) + "): png " + std::to_string(got) +
+                                         ", exr maps to " + std::to_string(expected);
                 }
             }
         }
@@ -130,14 +137,17 @@ TEST(ServerJobs, TestSceneAndJsonSceneRenderWithCorrectImages) {
     // A .test scene: the Whitted ray tracer on a diffuse quad lit by a point light.
     const int spp_a = 4;
     const Reply ra = server.post_json(
-        "/v1/jobs", {{"scene_text", quad_test_scene(spp_a)}, {"scene_format", "cse168"}, {"name", "quad"}});
+        "/v1/jobs",
+        {{"scene_text", quad_test_scene(spp_a)}, {"scene_format", "cse168"}, {"name", "quad"}});
     ASSERT_EQ(ra.status, 202) << ra.describe();
     const json a0 = ra.json_body();
     const int64_t a = job_id(a0);
     EXPECT_EQ(ra.header("Location"), "/v1/jobs/" + std::to_string(a));
     EXPECT_EQ(a0["name"], "quad");
     EXPECT_EQ(a0["progress"]["spp_total"], spp_a);
-    EXPECT_TRUE(a0["status"] == "queued" || a0["status"] == "running" || a0["status"] == "succeeded") << a0.dump();
+    EXPECT_TRUE(a0["status"] == "queued" || a0["status"] == "running" ||
+                a0["status"] == "succeeded")
+        << a0.dump();
     EXPECT_TRUE(is_timestamp(a0["created_at"]));
 
     // A mist JSON scene: the Cornell box, small.
@@ -163,7 +173,8 @@ TEST(ServerJobs, TestSceneAndJsonSceneRenderWithCorrectImages) {
     fs::create_directories(dir / "b");
     const ImageData ea = fetch_and_check_images(server, ja, 24, 16, spp_a, dir / "a");
     if (ea.width == 24) {
-        // The quad's centre: ambient 0.05 + kd * (n.l = 1) from a unit point light; outside it, black.
+        // The quad's centre: ambient 0.05 + kd * (n.l = 1) from a unit point light; outside it,
+        // black.
         const int R = ea.channel_index("R"), G = ea.channel_index("G"), B = ea.channel_index("B");
         EXPECT_NEAR(ea.at(12, 8, R), 0.75, 0.03);
         EXPECT_NEAR(ea.at(12, 8, G), 0.55, 0.03);
@@ -226,16 +237,19 @@ TEST(ServerJobs, IdempotencyKeyReturnsTheSameJobAndRejectsAnotherBody) {
     EXPECT_EQ(job_id(late.json_body()), id);
     EXPECT_EQ(late.json_body()["status"], "succeeded");
 
-    const Reply conflict = server.post("/v1/jobs", cornell_job(16, 16, 2).dump(), "application/json", key);
+    const Reply conflict =
+        server.post("/v1/jobs", cornell_job(16, 16, 2).dump(), "application/json", key);
     EXPECT_EQ(conflict.status, 422) << conflict.describe();
     EXPECT_EQ(conflict.error_code(), "idempotency_conflict");
 
-    const Reply too_long = server.post("/v1/jobs", body, "application/json", {{"Idempotency-Key", std::string(201, 'k')}});
+    const Reply too_long = server.post("/v1/jobs", body, "application/json",
+                                       {{"Idempotency-Key", std::string(201, 'k')}});
     EXPECT_EQ(too_long.status, 400) << too_long.describe();
     EXPECT_EQ(too_long.error_code(), "bad_request");
 
     // Another key is another job.
-    const Reply other = server.post("/v1/jobs", body, "application/json", {{"Idempotency-Key", "retry-me-2"}});
+    const Reply other =
+        server.post("/v1/jobs", body, "application/json", {{"Idempotency-Key", "retry-me-2"}});
     ASSERT_EQ(other.status, 202);
     EXPECT_NE(job_id(other.json_body()), id);
 
@@ -245,7 +259,8 @@ TEST(ServerJobs, IdempotencyKeyReturnsTheSameJobAndRejectsAnotherBody) {
     std::vector<std::thread> threads;
     for (int t = 0; t < 8; ++t)
         threads.emplace_back([&, t] {
-            replies[size_t(t)] = server.post("/v1/jobs", race_body, "application/json", {{"Idempotency-Key", "race"}});
+            replies[size_t(t)] = server.post("/v1/jobs", race_body, "application/json",
+                                             {{"Idempotency-Key", "race"}});
         });
     for (auto& t : threads) t.join();
     std::set<int64_t> ids;
@@ -290,13 +305,15 @@ TEST(ServerJobs, CancelQueuedRunningAndFinishedJobs) {
 
     // Running: `curl -X POST` sends no Content-Length at all.
     t0 = now_s();
-    const std::string raw = server.raw("POST /v1/jobs/" + std::to_string(running) +
-                                       ":cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: */*\r\nConnection: close\r\n\r\n");
+    const std::string raw = server.raw(
+        "POST /v1/jobs/" + std::to_string(running) +
+        ":cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nAccept: */*\r\nConnection: close\r\n\r\n");
     const double cancel_s = now_s() - t0;
     ASSERT_EQ(raw.rfind("HTTP/1.1 200", 0), 0u) << raw;
     EXPECT_NE(raw.find("\"canceled\""), std::string::npos) << raw;
     EXPECT_LT(cancel_s, 2.0);
-    json c = server.wait_job(running, [](const json& j) { return j["status"] != "running"; }, 2, "stopped");
+    json c = server.wait_job(
+        running, [](const json& j) { return j["status"] != "running"; }, 2, "stopped");
     EXPECT_EQ(c["status"], "canceled");
     EXPECT_LT(c["progress"]["spp_done"].get<int64_t>(), c["progress"]["spp_total"].get<int64_t>());
     EXPECT_LT(c["progress"]["fraction"].get<double>(), 1.0);
@@ -317,12 +334,13 @@ TEST(ServerJobs, CancelQueuedRunningAndFinishedJobs) {
         EXPECT_EQ(r.status, 409) << id << ": " << r.describe();
         EXPECT_EQ(r.error_code(), "conflict");
     }
-    const std::string raw409 = server.raw("POST /v1/jobs/" + std::to_string(done) +
-                                          ":cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    const std::string raw409 =
+        server.raw("POST /v1/jobs/" + std::to_string(done) +
+                   ":cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw409.rfind("HTTP/1.1 409", 0), 0u) << raw409;
     EXPECT_EQ(server.post("/v1/jobs/987654:cancel", "", "").status, 404);
-    const std::string raw404 =
-        server.raw("POST /v1/jobs/987654:cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
+    const std::string raw404 = server.raw(
+        "POST /v1/jobs/987654:cancel HTTP/1.1\r\nHost: 127.0.0.1\r\nConnection: close\r\n\r\n");
     EXPECT_EQ(raw404.rfind("HTTP/1.1 404", 0), 0u) << raw404;
 
     // The worker is free again.
@@ -350,7 +368,8 @@ TEST(ServerJobs, DeleteFinishedJobsOnlyAndNeverReuseIds) {
     EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(b) + "/image.exr").status, 404);
     EXPECT_EQ(server.del("/v1/jobs/" + std::to_string(b)).status, 404);
     EXPECT_FALSE(fs::exists(b_dir)) << "files of a deleted job are left behind";
-    EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(a)).status, 200) << "deleting one job touched another";
+    EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(a)).status, 200)
+        << "deleting one job touched another";
 
     // The newest id was deleted: the next job still gets a new one.
     const int64_t running = job_id(server.submit(long_job()));
@@ -391,13 +410,15 @@ TEST(ServerJobs, QueueRunsHigherPriorityFirstThenInSubmissionOrder) {
     for (const auto& [id, priority] : jobs) done[id] = server.wait_status(id, "succeeded");
     // Expected: priority 10 (in submission order), then 0, then -5. One worker: each starts after
     // the one before it finished.
-    const std::vector<int64_t> expected = {jobs[2].first, jobs[4].first, jobs[0].first, jobs[3].first, jobs[1].first};
+    const std::vector<int64_t> expected = {jobs[2].first, jobs[4].first, jobs[0].first,
+                                           jobs[3].first, jobs[1].first};
     for (size_t i = 1; i < expected.size(); ++i) {
         const json& before = done[expected[i - 1]];
         const json& after = done[expected[i]];
         EXPECT_LE(before["finished_at"].get<std::string>(), after["started_at"].get<std::string>())
-            << "job " << expected[i] << " (priority " << after["priority"] << ") started before job " << expected[i - 1]
-            << " (priority " << before["priority"] << ") finished";
+            << "job " << expected[i] << " (priority " << after["priority"]
+            << ") started before job " << expected[i - 1] << " (priority " << before["priority"]
+            << ") finished";
     }
 }
 

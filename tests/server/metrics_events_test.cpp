@@ -19,27 +19,30 @@ TEST(PrometheusParser, AcceptsValidAndRejectsMalformedExpositions) {
     const PromText ok = parse_prometheus(
         "# HELP a_total Things.\n# TYPE a_total counter\na_total 3\n"
         "# TYPE g gauge\ng{kind=\"x\",other=\"y \\\"q\\\"\"} -1.5\n"
-        "# TYPE h histogram\nh_bucket{le=\"1\"} 1\nh_bucket{le=\"+Inf\"} 2\nh_sum 3.5\nh_count 2\n");
+        "# TYPE h histogram\nh_bucket{le=\"1\"} 1\nh_bucket{le=\"+Inf\"} 2\nh_sum 3.5\nh_count "
+        "2\n");
     EXPECT_TRUE(ok.errors.empty()) << ok.errors.front();
     EXPECT_EQ(ok.value("a_total"), 3.0);
     EXPECT_EQ(ok.value("g", {{"kind", "x"}, {"other", "y \"q\""}}), -1.5);
     for (const char* bad : {
-             "a_total 3\n",                                            // no TYPE
-             "# TYPE a counter\na{x=1} 3\n",                           // unquoted label
-             "# TYPE a counter\na 3 4 5\n",                            // trailing garbage
-             "# TYPE a counter\na three\n",                            // not a number
-             "# TYPE a counter\na 1\na 2\n",                           // duplicate series
-             "# TYPE a counter\n# TYPE a gauge\na 1\n",                // two TYPEs
-             "# TYPE a counter\na 1",                                  // no final newline
-             "# TYPE h histogram\nh_bucket{le=\"1\"} 2\nh_bucket{le=\"+Inf\"} 1\nh_sum 1\nh_count 1\n",  // not cumulative
-             "# TYPE h histogram\nh_bucket{le=\"+Inf\"} 2\nh_sum 1\nh_count 3\n",                        // +Inf != count
-             "# TYPE a counter\n# TYPE b counter\na 1\nb 1\na{x=\"1\"} 1\n",                            // not grouped
+             "a_total 3\n",                              // no TYPE
+             "# TYPE a counter\na{x=1} 3\n",             // unquoted label
+             "# TYPE a counter\na 3 4 5\n",              // trailing garbage
+             "# TYPE a counter\na three\n",              // not a number
+             "# TYPE a counter\na 1\na 2\n",             // duplicate series
+             "# TYPE a counter\n# TYPE a gauge\na 1\n",  // two TYPEs
+             "# TYPE a counter\na 1",                    // no final newline
+             "# TYPE h histogram\nh_bucket{le=\"1\"} 2\nh_bucket{le=\"+Inf\"} 1\nh_sum 1\nh_count "
+             "1\n",                                                                // not cumulative
+             "# TYPE h histogram\nh_bucket{le=\"+Inf\"} 2\nh_sum 1\nh_count 3\n",  // +Inf != count
+             "# TYPE a counter\n# TYPE b counter\na 1\nb 1\na{x=\"1\"} 1\n",       // not grouped
          })
         EXPECT_FALSE(parse_prometheus(bad).errors.empty()) << "accepted: " << bad;
 }
 
 TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
-    MistServer server(fresh_test_dir() / "data", {"--workers", "1", "--threads", "1", "--job-time-limit", "0.5"});
+    MistServer server(fresh_test_dir() / "data",
+                      {"--workers", "1", "--threads", "1", "--job-time-limit", "0.5"});
     server.start();
     int requests = 1;  // start() asked /healthz at least once
 
@@ -60,9 +63,12 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     std::vector<int64_t> ok;
     ok.push_back(job_id(server.submit(cornell_job(16, 16, 2), {{"Idempotency-Key", "m1"}})));
     ok.push_back(job_id(server.submit(cornell_job(16, 16, 3))));
-    ok.push_back(job_id(server.submit({{"scene_text", quad_test_scene(2)}, {"scene_format", "cse168"}})));
+    ok.push_back(
+        job_id(server.submit({{"scene_text", quad_test_scene(2)}, {"scene_format", "cse168"}})));
     // Not submissions: a replay, an invalid request, a validation.
-    EXPECT_EQ(server.post_json("/v1/jobs", cornell_job(16, 16, 2), {{"Idempotency-Key", "m1"}}).status, 202);
+    EXPECT_EQ(
+        server.post_json("/v1/jobs", cornell_job(16, 16, 2), {{"Idempotency-Key", "m1"}}).status,
+        202);
     EXPECT_EQ(server.post_json("/v1/jobs", {{"scene_text", "nonsense"}}).status, 422);
     EXPECT_EQ(server.post_json("/v1/jobs:validate", cornell_job(16, 16, 2)).status, 200);
     requests += 12;
@@ -87,7 +93,8 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
 
     const Reply r = server.get("/metrics");
     ASSERT_EQ(r.status, 200);
-    EXPECT_EQ(r.header("Content-Type").rfind("text/plain; version=0.0.4", 0), 0u) << r.header("Content-Type");
+    EXPECT_EQ(r.header("Content-Type").rfind("text/plain; version=0.0.4", 0), 0u)
+        << r.header("Content-Type");
     // A job's final status can show a moment before its counters: wait until they add up.
     const PromText m = server.metrics_when([](const PromText& p) {
         double finished = 0;
@@ -96,18 +103,26 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
         return finished >= 6 && p.value("mist_job_duration_seconds_count") >= 5.0;
     });
     for (const std::string& e : m.errors) ADD_FAILURE() << e;
-    for (const auto& [family, type] : m.types) EXPECT_TRUE(m.helps.count(family)) << "no HELP for " << family;
+    for (const auto& [family, type] : m.types)
+        EXPECT_TRUE(m.helps.count(family)) << "no HELP for " << family;
     const std::map<std::string, std::string> expected_types = {
-        {"mist_build_info", "gauge"},          {"mist_jobs_submitted_total", "counter"},
-        {"mist_jobs_finished_total", "counter"}, {"mist_queue_depth", "gauge"},
-        {"mist_running_jobs", "gauge"},        {"mist_job_queue_wait_seconds", "histogram"},
-        {"mist_job_duration_seconds", "histogram"}, {"mist_samples_total", "counter"},
-        {"mist_rays_total", "counter"},        {"mist_invalid_samples_total", "counter"},
+        {"mist_build_info", "gauge"},
+        {"mist_jobs_submitted_total", "counter"},
+        {"mist_jobs_finished_total", "counter"},
+        {"mist_queue_depth", "gauge"},
+        {"mist_running_jobs", "gauge"},
+        {"mist_job_queue_wait_seconds", "histogram"},
+        {"mist_job_duration_seconds", "histogram"},
+        {"mist_samples_total", "counter"},
+        {"mist_rays_total", "counter"},
+        {"mist_invalid_samples_total", "counter"},
     };
     for (const auto& [family, type] : expected_types) {
         const auto it = m.types.find(family);
-        if (it == m.types.end()) ADD_FAILURE() << family << " missing";
-        else EXPECT_EQ(it->second, type) << family;
+        if (it == m.types.end())
+            ADD_FAILURE() << family << " missing";
+        else
+            EXPECT_EQ(it->second, type) << family;
     }
     for (const PromSample& s : m.samples)
         for (const auto& [label, value] : s.labels)
@@ -120,9 +135,12 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     EXPECT_EQ(m.value("mist_jobs_finished_total", {{"status", "canceled"}}), 2.0);
     EXPECT_EQ(m.value("mist_queue_depth"), 0.0);
     EXPECT_EQ(m.value("mist_running_jobs"), 0.0);
-    EXPECT_EQ(m.value("mist_job_queue_wait_seconds_count"), 5.0) << "one observation per started job";
-    EXPECT_EQ(m.value("mist_job_duration_seconds_count"), 5.0) << "one observation per job that ran and finished";
-    EXPECT_GE(m.value("mist_job_duration_seconds_sum").value_or(0), 0.5) << "the time-limited job alone ran 0.5 s";
+    EXPECT_EQ(m.value("mist_job_queue_wait_seconds_count"), 5.0)
+        << "one observation per started job";
+    EXPECT_EQ(m.value("mist_job_duration_seconds_count"), 5.0)
+        << "one observation per job that ran and finished";
+    EXPECT_GE(m.value("mist_job_duration_seconds_sum").value_or(0), 0.5)
+        << "the time-limited job alone ran 0.5 s";
     EXPECT_EQ(m.value("mist_samples_total"), samples);
     EXPECT_EQ(m.value("mist_rays_total"), rays);
     for (const char* kind : {"nan", "inf", "negative"})
@@ -134,7 +152,9 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     EXPECT_GE(hits, 2.0) << "the same Cornell box was built more than once";
     bool build_info = false;
     for (const PromSample& s : m.samples)
-        if (s.name == "mist_build_info") build_info = s.value == 1 && s.labels.count("version") && !s.labels.at("version").empty();
+        if (s.name == "mist_build_info")
+            build_info =
+                s.value == 1 && s.labels.count("version") && !s.labels.at("version").empty();
     EXPECT_TRUE(build_info);
 
     // Probes and schemas.
@@ -147,7 +167,8 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     for (const char* name : {"scene", "settings"}) {
         std::ifstream file(source_dir() / "api" / "schema" / (std::string(name) + ".schema.json"));
         ASSERT_TRUE(file) << name;
-        EXPECT_EQ(sj[name], json::parse(file)) << "/v1/schema's " << name << " is not api/schema/" << name << ".schema.json";
+        EXPECT_EQ(sj[name], json::parse(file))
+            << "/v1/schema's " << name << " is not api/schema/" << name << ".schema.json";
     }
     EXPECT_EQ(server.terminate(), 0);
 }
@@ -176,7 +197,8 @@ Stream read_stream(const MistServer& server, const std::string& path, double tim
 }
 
 TEST(ServerEvents, StreamsStatusAndProgressUntilTheJobFinishes) {
-    MistServer server(fresh_test_dir() / "data", {"--workers", "1", "--threads", "1", "--max-event-streams", "2"});
+    MistServer server(fresh_test_dir() / "data",
+                      {"--workers", "1", "--threads", "1", "--max-event-streams", "2"});
     server.start();
     const double sps = measure_samples_per_second(server);
     const int spp = spp_for_seconds(1.5, sps);
@@ -207,7 +229,8 @@ TEST(ServerEvents, StreamsStatusAndProgressUntilTheJobFinishes) {
             ADD_FAILURE() << "unexpected event " << event;
         }
     }
-    EXPECT_EQ(last_status, "succeeded") << "the stream ends with the final state; body:\n" << s.body;
+    EXPECT_EQ(last_status, "succeeded") << "the stream ends with the final state; body:\n"
+                                        << s.body;
     EXPECT_EQ(last_spp, spp);
     EXPECT_GE(progress, 3) << "progress is reported while rendering:\n" << s.body;
     EXPECT_GE(statuses, 2) << s.body;
@@ -222,14 +245,16 @@ TEST(ServerEvents, StreamsStatusAndProgressUntilTheJobFinishes) {
 }
 
 TEST(ServerEvents, StreamsBeyondTheCapAre429) {
-    MistServer server(fresh_test_dir() / "data", {"--workers", "1", "--threads", "1", "--max-event-streams", "2"});
+    MistServer server(fresh_test_dir() / "data",
+                      {"--workers", "1", "--threads", "1", "--max-event-streams", "2"});
     server.start();
     const int64_t id = job_id(server.submit(long_job()));
     server.wait_rendering(id);
     const std::string path = "/v1/jobs/" + std::to_string(id) + "/events";
     Stream streams[2];
     std::thread readers[2];
-    for (int i = 0; i < 2; ++i) readers[i] = std::thread([&, i] { streams[i] = read_stream(server, path, 20); });
+    for (int i = 0; i < 2; ++i)
+        readers[i] = std::thread([&, i] { streams[i] = read_stream(server, path, 20); });
     // Both are open once the gauge says so.
     const double deadline = now_s() + 10;
     std::optional<double> open;
@@ -260,7 +285,8 @@ TEST(ServerEvents, StreamsBeyondTheCapAre429) {
             if (e == "status") last = json::parse(d).value("status", "");
         EXPECT_EQ(last, "canceled") << s.body;
     }
-    const PromText after = server.metrics_when([](const PromText& p) { return p.value("mist_event_streams") == 0.0; });
+    const PromText after =
+        server.metrics_when([](const PromText& p) { return p.value("mist_event_streams") == 0.0; });
     EXPECT_EQ(after.value("mist_event_streams"), 0.0) << "streams not released";
     EXPECT_EQ(read_stream(server, path, 5).status, 200) << "a slot is free again";
 }

@@ -27,11 +27,16 @@
 namespace mist::test {
 namespace fs = std::filesystem;
 
-double now_s() { return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch()).count(); }
+double now_s() {
+    return std::chrono::duration<double>(std::chrono::steady_clock::now().time_since_epoch())
+        .count();
+}
 
 namespace {
 
-void sleep_ms(int ms) { std::this_thread::sleep_for(std::chrono::milliseconds(ms)); }
+void sleep_ms(int ms) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(ms));
+}
 
 Reply to_reply(const httplib::Result& r) {
     Reply out;
@@ -55,7 +60,8 @@ httplib::Headers merged(const httplib::Headers& a, const httplib::Headers& b) {
 
 fs::path fresh_test_dir(const std::string& sub) {
     const ::testing::TestInfo* info = ::testing::UnitTest::GetInstance()->current_test_info();
-    const std::string name = info ? std::string(info->test_suite_name()) + "." + info->name() : "no-test";
+    const std::string name =
+        info ? std::string(info->test_suite_name()) + "." + info->name() : "no-test";
     fs::path dir = output_dir() / "server" / name;
     if (!sub.empty()) dir /= sub;
     std::error_code ec;
@@ -79,29 +85,34 @@ json Reply::json_body() const {
 
 std::string Reply::error_code() const {
     const json j = json::parse(body, nullptr, false);
-    if (j.is_object() && j.contains("error") && j["error"].is_object() && j["error"].contains("code") &&
-        j["error"]["code"].is_string())
+    if (j.is_object() && j.contains("error") && j["error"].is_object() &&
+        j["error"].contains("code") && j["error"]["code"].is_string())
         return j["error"]["code"].get<std::string>();
     return "";
 }
 
 std::string Reply::describe() const {
     if (status < 0) return "no answer (" + error + ")";
-    return std::to_string(status) + " " + (body.size() > 2000 ? body.substr(0, 2000) + "..." : body);
+    return std::to_string(status) + " " +
+           (body.size() > 2000 ? body.substr(0, 2000) + "..." : body);
 }
 
 // ---------------------------------------------------------------- MistServer
 
 MistServer::MistServer(fs::path data_dir, std::vector<std::string> args)
-    : m_data_dir(std::move(data_dir)), m_args(std::move(args)), m_scenes_dir(source_dir() / "scenes") {}
+    : m_data_dir(std::move(data_dir)),
+      m_args(std::move(args)),
+      m_scenes_dir(source_dir() / "scenes") {}
 
 MistServer::~MistServer() {
     if (m_pid > 0) {
         if (::testing::Test::HasFailure())
-            std::fprintf(stderr, "---- mist serve log (%s) ----\n%s\n", m_log.c_str(), log_tail().c_str());
+            std::fprintf(stderr, "---- mist serve log (%s) ----\n%s\n", m_log.c_str(),
+                         log_tail().c_str());
         terminate(5);
     } else if (::testing::Test::HasFailure() && !m_log.empty()) {
-        std::fprintf(stderr, "---- mist serve log (%s) ----\n%s\n", m_log.c_str(), log_tail().c_str());
+        std::fprintf(stderr, "---- mist serve log (%s) ----\n%s\n", m_log.c_str(),
+                     log_tail().c_str());
     }
 }
 
@@ -110,13 +121,20 @@ void MistServer::start() {
     fs::create_directories(m_data_dir);
     // One log per start, numbered across every server on this data folder (restarts included).
     do {
-        m_log = m_data_dir.parent_path() / (m_data_dir.filename().string() + ".server-" + std::to_string(++m_starts) + ".log");
+        m_log = m_data_dir.parent_path() /
+                (m_data_dir.filename().string() + ".server-" + std::to_string(++m_starts) + ".log");
     } while (fs::exists(m_log));
 
     // MIST_SERVE_BINARY overrides the binary the tests were built for (a sanitizer build, say).
     const char* binary = std::getenv("MIST_SERVE_BINARY");
-    std::vector<std::string> argv_s = {binary && *binary ? binary : MIST_BINARY, "serve", "--port", "0", "--data", m_data_dir.string(),
-                                       "--scenes", m_scenes_dir.string()};
+    std::vector<std::string> argv_s = {binary && *binary ? binary : MIST_BINARY,
+                                       "serve",
+                                       "--port",
+                                       "0",
+                                       "--data",
+                                       m_data_dir.string(),
+                                       "--scenes",
+                                       m_scenes_dir.string()};
     argv_s.insert(argv_s.end(), m_args.begin(), m_args.end());
     std::vector<char*> argv;
     for (std::string& s : argv_s) argv.push_back(s.data());
@@ -150,20 +168,23 @@ void MistServer::start() {
         const double left = deadline - now_s();
         if (left <= 0) {
             kill9();
-            throw std::runtime_error("mist serve printed no 'listening on' line within 30 s; log:\n" + log_tail());
+            throw std::runtime_error(
+                "mist serve printed no 'listening on' line within 30 s; log:\n" + log_tail());
         }
         pollfd p{m_stdout_fd, POLLIN, 0};
         const int n = ::poll(&p, 1, int(std::min(left, 0.5) * 1000));
         if (n > 0) {
             char buf[512];
             const ssize_t got = ::read(m_stdout_fd, buf, sizeof buf);
-            if (got > 0) line.append(buf, size_t(got));
+            if (got > 0)
+                line.append(buf, size_t(got));
             else if (got == 0) {  // stdout closed: the process is ending
                 int status = 0;
                 waitpid(m_pid, &status, 0);
                 reap(status);
-                throw std::runtime_error("mist serve exited at start (status " + std::to_string(status) +
-                                         "); stdout: '" + line + "'; log:\n" + log_tail());
+                throw std::runtime_error("mist serve exited at start (status " +
+                                         std::to_string(status) + "); stdout: '" + line +
+                                         "'; log:\n" + log_tail());
             }
         }
     }
@@ -245,13 +266,14 @@ httplib::Client MistServer::client(double read_timeout_s) const {
     return c;
 }
 
-Reply MistServer::get(const std::string& path, const httplib::Headers& headers, double timeout_s) const {
+Reply MistServer::get(const std::string& path, const httplib::Headers& headers,
+                      double timeout_s) const {
     httplib::Client c = client(timeout_s);
     return to_reply(c.Get(path, merged(m_default_headers, headers)));
 }
 
-Reply MistServer::post(const std::string& path, const std::string& body, const std::string& content_type,
-                       const httplib::Headers& headers) const {
+Reply MistServer::post(const std::string& path, const std::string& body,
+                       const std::string& content_type, const httplib::Headers& headers) const {
     httplib::Client c = client();
     return to_reply(c.Post(path, merged(m_default_headers, headers), body, content_type));
 }
@@ -295,18 +317,20 @@ std::string MistServer::raw(const std::string& request, double timeout_s, bool h
 
 json MistServer::submit(const json& body, const httplib::Headers& headers) const {
     const Reply r = post_json("/v1/jobs", body, headers);
-    if (r.status != 202) throw std::runtime_error("POST /v1/jobs: expected 202, got " + r.describe());
+    if (r.status != 202)
+        throw std::runtime_error("POST /v1/jobs: expected 202, got " + r.describe());
     return r.json_body();
 }
 
 json MistServer::job(int64_t id) const {
     const Reply r = get("/v1/jobs/" + std::to_string(id));
-    if (r.status != 200) throw std::runtime_error("GET /v1/jobs/" + std::to_string(id) + ": " + r.describe());
+    if (r.status != 200)
+        throw std::runtime_error("GET /v1/jobs/" + std::to_string(id) + ": " + r.describe());
     return r.json_body();
 }
 
-json MistServer::wait_job(int64_t id, const std::function<bool(const json&)>& pred, double timeout_s,
-                          const std::string& what) const {
+json MistServer::wait_job(int64_t id, const std::function<bool(const json&)>& pred,
+                          double timeout_s, const std::string& what) const {
     const double deadline = now_s() + timeout_s;
     json last;
     while (true) {
@@ -315,23 +339,29 @@ json MistServer::wait_job(int64_t id, const std::function<bool(const json&)>& pr
         if (now_s() > deadline) break;
         sleep_ms(20);
     }
-    throw std::runtime_error("job " + std::to_string(id) + " not " + what + " within " + std::to_string(timeout_s) +
-                             " s; last: " + last.dump() + "\nlog:\n" + log_tail(3000));
+    throw std::runtime_error("job " + std::to_string(id) + " not " + what + " within " +
+                             std::to_string(timeout_s) + " s; last: " + last.dump() + "\nlog:\n" +
+                             log_tail(3000));
 }
 
 json MistServer::wait_status(int64_t id, const std::string& status, double timeout_s) const {
     const json j = wait_job(
-        id, [&](const json& j) { return j["status"] == status || is_finished_status(j["status"].get<std::string>()); },
+        id,
+        [&](const json& j) {
+            return j["status"] == status || is_finished_status(j["status"].get<std::string>());
+        },
         timeout_s, status);
     if (j["status"] != status)
-        throw std::runtime_error("job " + std::to_string(id) + " became " + j["status"].get<std::string>() +
-                                 ", not " + status + ": " + j.dump());
+        throw std::runtime_error("job " + std::to_string(id) + " became " +
+                                 j["status"].get<std::string>() + ", not " + status + ": " +
+                                 j.dump());
     return j;
 }
 
 json MistServer::wait_finished(int64_t id, double timeout_s) const {
     return wait_job(
-        id, [](const json& j) { return is_finished_status(j["status"].get<std::string>()); }, timeout_s, "finished");
+        id, [](const json& j) { return is_finished_status(j["status"].get<std::string>()); },
+        timeout_s, "finished");
 }
 
 json MistServer::wait_rendering(int64_t id, double timeout_s) const {
@@ -342,13 +372,15 @@ json MistServer::wait_rendering(int64_t id, double timeout_s) const {
                    is_finished_status(j["status"].get<std::string>());
         },
         timeout_s, "rendering");
-    if (j["status"] != "running") throw std::runtime_error("job finished before it was seen rendering: " + j.dump());
+    if (j["status"] != "running")
+        throw std::runtime_error("job finished before it was seen rendering: " + j.dump());
     return j;
 }
 
 std::vector<json> MistServer::list_all(int page, const std::string& status) const {
     std::vector<json> out;
-    std::string path = "/v1/jobs?limit=" + std::to_string(page) + (status.empty() ? "" : "&status=" + status);
+    std::string path =
+        "/v1/jobs?limit=" + std::to_string(page) + (status.empty() ? "" : "&status=" + status);
     for (int pages = 0; pages < 10000; ++pages) {
         const Reply r = get(path);
         if (r.status != 200) throw std::runtime_error("GET " + path + ": " + r.describe());
@@ -360,7 +392,8 @@ std::vector<json> MistServer::list_all(int page, const std::string& status) cons
     throw std::runtime_error("GET /v1/jobs: endless `next` chain");
 }
 
-PromText MistServer::metrics_when(const std::function<bool(const PromText&)>& settled, double timeout_s) const {
+PromText MistServer::metrics_when(const std::function<bool(const PromText&)>& settled,
+                                  double timeout_s) const {
     const double deadline = now_s() + timeout_s;
     while (true) {
         PromText m = parse_prometheus(metrics_text());
@@ -384,7 +417,9 @@ int64_t job_id(const json& job) {
     return id.get<int64_t>();
 }
 
-bool is_finished_status(const std::string& s) { return s == "succeeded" || s == "failed" || s == "canceled"; }
+bool is_finished_status(const std::string& s) {
+    return s == "succeeded" || s == "failed" || s == "canceled";
+}
 
 json cornell_scene(int w, int h) {
     std::ifstream f(source_dir() / "scenes" / "cornell_box.json");
@@ -412,7 +447,9 @@ std::string quad_test_scene(int spp) {
            "size 24 16\n"
            "camera 0 0 4 0 0 0 0 1 0 45\n"
            "integrator raytracer\n"
-           "spp " + std::to_string(spp) + "\n"
+           "spp " +
+           std::to_string(spp) +
+           "\n"
            "maxdepth 2\n"
            "output quad.png\n"
            "point 0 0 3 1 1 1\n"
@@ -434,7 +471,8 @@ double measure_samples_per_second(const MistServer& server) {
     body["name"] = "calibration";
     const int64_t id = job_id(server.submit(body));
     const json done = server.wait_finished(id, 60);
-    if (done["status"] != "succeeded") throw std::runtime_error("calibration job failed: " + done.dump());
+    if (done["status"] != "succeeded")
+        throw std::runtime_error("calibration job failed: " + done.dump());
     const double secs = std::max(done["stats"]["seconds"].get<double>(), 1e-4);
     return double(32 * 32 * spp) / secs;
 }
@@ -446,7 +484,8 @@ int spp_for_seconds(double seconds, double samples_per_second) {
 
 // ---------------------------------------------------------------- Prometheus
 
-std::optional<double> PromText::value(const std::string& name, const std::map<std::string, std::string>& labels) const {
+std::optional<double> PromText::value(const std::string& name,
+                                      const std::map<std::string, std::string>& labels) const {
     for (const PromSample& s : samples)
         if (s.name == name && s.labels == labels) return s.value;
     return std::nullopt;
@@ -467,10 +506,12 @@ bool parse_prom_value(const std::string& s, double& v) {
 std::string family_of(const std::string& name, const std::map<std::string, std::string>& types) {
     for (const char* suffix : {"_bucket", "_sum", "_count"}) {
         const std::string sfx = suffix;
-        if (name.size() > sfx.size() && name.compare(name.size() - sfx.size(), sfx.size(), sfx) == 0) {
+        if (name.size() > sfx.size() &&
+            name.compare(name.size() - sfx.size(), sfx.size(), sfx) == 0) {
             const std::string base = name.substr(0, name.size() - sfx.size());
             const auto it = types.find(base);
-            if (it != types.end() && (it->second == "histogram" || it->second == "summary")) return base;
+            if (it != types.end() && (it->second == "histogram" || it->second == "summary"))
+                return base;
         }
     }
     return name;
@@ -482,16 +523,21 @@ PromText parse_prometheus(const std::string& text) {
     PromText out;
     static const std::regex metric_name(R"([a-zA-Z_:][a-zA-Z0-9_:]*)");
     static const std::regex label_name(R"([a-zA-Z_][a-zA-Z0-9_]*)");
-    static const std::set<std::string> kTypes = {"counter", "gauge", "histogram", "summary", "untyped"};
-    if (text.empty() || text.back() != '\n') out.errors.push_back("exposition does not end with a newline");
+    static const std::set<std::string> kTypes = {"counter", "gauge", "histogram", "summary",
+                                                 "untyped"};
+    if (text.empty() || text.back() != '\n')
+        out.errors.push_back("exposition does not end with a newline");
 
     std::set<std::string> seen_series;
-    std::set<std::string> closed_families;  // families whose lines ended (a family must be contiguous)
+    std::set<std::string>
+        closed_families;  // families whose lines ended (a family must be contiguous)
     std::string current_family;
     std::istringstream in(text);
     std::string line;
     int lineno = 0;
-    auto err = [&](const std::string& what) { out.errors.push_back("line " + std::to_string(lineno) + ": " + what + ": '" + line + "'"); };
+    auto err = [&](const std::string& what) {
+        out.errors.push_back("line " + std::to_string(lineno) + ": " + what + ": '" + line + "'");
+    };
     auto enter_family = [&](const std::string& fam) {
         if (fam == current_family) return;
         if (closed_families.count(fam)) err("lines of family " + fam + " are not contiguous");
@@ -525,7 +571,8 @@ PromText parse_prometheus(const std::string& text) {
                 if (out.types.count(name)) err("second TYPE for " + name);
                 if (!kTypes.count(rest)) err("unknown TYPE '" + rest + "'");
                 for (const PromSample& s : out.samples)
-                    if (family_of(s.name, out.types) == name || s.name == name) err("TYPE after samples of " + name);
+                    if (family_of(s.name, out.types) == name || s.name == name)
+                        err("TYPE after samples of " + name);
                 out.types[name] = rest;
             }
             continue;
@@ -546,7 +593,8 @@ PromText parse_prometheus(const std::string& text) {
                 size_t j = i;
                 while (j < line.size() && line[j] != '=') ++j;
                 const std::string lname = line.substr(i, j - i);
-                if (!std::regex_match(lname, label_name) || j + 1 >= line.size() || line[j + 1] != '"') {
+                if (!std::regex_match(lname, label_name) || j + 1 >= line.size() ||
+                    line[j + 1] != '"') {
                     bad = true;
                     break;
                 }
@@ -556,9 +604,12 @@ PromText parse_prometheus(const std::string& text) {
                     if (line[k] == '\\') {
                         if (k + 1 >= line.size()) break;
                         const char e = line[++k];
-                        if (e == 'n') lvalue += '\n';
-                        else if (e == '\\' || e == '"') lvalue += e;
-                        else bad = true;
+                        if (e == 'n')
+                            lvalue += '\n';
+                        else if (e == '\\' || e == '"')
+                            lvalue += e;
+                        else
+                            bad = true;
                     } else {
                         lvalue += line[k];
                     }
@@ -589,7 +640,8 @@ PromText parse_prometheus(const std::string& text) {
             err("bad value");
             continue;
         }
-        if (!extra.empty() || (!timestamp.empty() && !std::regex_match(timestamp, std::regex(R"(-?\d+)")))) {
+        if (!extra.empty() ||
+            (!timestamp.empty() && !std::regex_match(timestamp, std::regex(R"(-?\d+)")))) {
             err("trailing garbage");
             continue;
         }
@@ -605,7 +657,8 @@ PromText parse_prometheus(const std::string& text) {
     // Histograms: cumulative buckets ending in +Inf == _count, per label set (without le).
     for (const auto& [family, type] : out.types) {
         if (type != "histogram") continue;
-        std::map<std::map<std::string, std::string>, std::vector<std::pair<double, double>>> buckets;
+        std::map<std::map<std::string, std::string>, std::vector<std::pair<double, double>>>
+            buckets;
         for (const PromSample& s : out.samples) {
             if (s.name != family + "_bucket") continue;
             auto labels = s.labels;
@@ -621,20 +674,25 @@ PromText parse_prometheus(const std::string& text) {
         if (buckets.empty()) out.errors.push_back("histogram " + family + " has no buckets");
         for (const auto& [labels, bs] : buckets) {
             for (size_t k = 1; k < bs.size(); ++k) {
-                if (!(bs[k].first > bs[k - 1].first)) out.errors.push_back(family + ": le bounds not increasing");
-                if (bs[k].second < bs[k - 1].second) out.errors.push_back(family + ": buckets not cumulative");
+                if (!(bs[k].first > bs[k - 1].first))
+                    out.errors.push_back(family + ": le bounds not increasing");
+                if (bs[k].second < bs[k - 1].second)
+                    out.errors.push_back(family + ": buckets not cumulative");
             }
             const auto count = out.value(family + "_count", labels);
             const auto sum = out.value(family + "_sum", labels);
             if (!count || !sum) out.errors.push_back(family + ": _count or _sum missing");
-            if (bs.empty() || !std::isinf(bs.back().first)) out.errors.push_back(family + ": no +Inf bucket last");
-            else if (count && bs.back().second != *count) out.errors.push_back(family + ": +Inf bucket != _count");
+            if (bs.empty() || !std::isinf(bs.back().first))
+                out.errors.push_back(family + ": no +Inf bucket last");
+            else if (count && bs.back().second != *count)
+                out.errors.push_back(family + ": +Inf bucket != _count");
         }
     }
     for (const auto& [family, type] : out.types)
         if (type == "counter")
             for (const PromSample& s : out.samples)
-                if (s.name == family && s.value < 0) out.errors.push_back(family + " is a negative counter");
+                if (s.name == family && s.value < 0)
+                    out.errors.push_back(family + " is a negative counter");
     return out;
 }
 
@@ -658,8 +716,10 @@ std::vector<std::pair<std::string, std::string>> parse_sse(const std::string& st
         const std::string field = line.substr(0, colon);
         std::string value = colon == std::string::npos ? "" : line.substr(colon + 1);
         if (!value.empty() && value[0] == ' ') value.erase(0, 1);
-        if (field == "event") event = value, any = true;
-        else if (field == "data") data += (data.empty() ? "" : "\n") + value, any = true;
+        if (field == "event")
+            event = value, any = true;
+        else if (field == "data")
+            data += (data.empty() ? "" : "\n") + value, any = true;
     }
     return out;
 }

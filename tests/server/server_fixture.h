@@ -21,12 +21,13 @@ namespace mist::test {
 
 using nlohmann::json;
 
-/// A fresh (emptied) scratch folder for the running test: <test output>/server/<Suite>.<Test>/<sub>.
+/// A fresh (emptied) scratch folder for the running test: <test
+/// output>/server/<Suite>.<Test>/<sub>.
 std::filesystem::path fresh_test_dir(const std::string& sub = "");
 
 /// One HTTP answer, copied out of httplib's Result so it can outlive the client.
 struct Reply {
-    int status = -1;  ///< -1: no answer (connection refused, reset, timed out)
+    int status = -1;    ///< -1: no answer (connection refused, reset, timed out)
     std::string error;  ///< httplib's error when status == -1
     std::string body;
     httplib::Headers headers;
@@ -45,7 +46,7 @@ struct Reply {
 struct PromText;
 
 class MistServer {
-public:
+  public:
     /// `data_dir` is used as is (restarts pass the same one); `args` are extra `mist serve` flags.
     /// --port 0, --data and --scenes are always given. The binary is MIST_BINARY, or the
     /// environment's MIST_SERVE_BINARY when set.
@@ -76,24 +77,30 @@ public:
     void set_default_headers(httplib::Headers h) { m_default_headers = std::move(h); }
 
     httplib::Client client(double read_timeout_s = 15) const;
-    Reply get(const std::string& path, const httplib::Headers& headers = {}, double timeout_s = 15) const;
-    Reply post(const std::string& path, const std::string& body, const std::string& content_type = "application/json",
+    Reply get(const std::string& path, const httplib::Headers& headers = {},
+              double timeout_s = 15) const;
+    Reply post(const std::string& path, const std::string& body,
+               const std::string& content_type = "application/json",
                const httplib::Headers& headers = {}) const;
-    Reply post_json(const std::string& path, const json& body, const httplib::Headers& headers = {}) const {
+    Reply post_json(const std::string& path, const json& body,
+                    const httplib::Headers& headers = {}) const {
         return post(path, body.dump(), "application/json", headers);
     }
     Reply del(const std::string& path, const httplib::Headers& headers = {}) const;
     /// Sends `request` (a whole HTTP/1.1 request, headers and body) on a fresh socket and returns
     /// everything read until the server closes or `timeout_s` passes.
-    /// `half_close`: shut the sending side down after the request (the end of a body without length).
-    std::string raw(const std::string& request, double timeout_s = 5, bool half_close = false) const;
+    /// `half_close`: shut the sending side down after the request (the end of a body without
+    /// length).
+    std::string raw(const std::string& request, double timeout_s = 5,
+                    bool half_close = false) const;
 
     // ---- jobs ----
     /// POST /v1/jobs expecting 202; returns the job resource. Throws otherwise.
     json submit(const json& body, const httplib::Headers& headers = {}) const;
     json job(int64_t id) const;  ///< GET /v1/jobs/{id}, expecting 200
     /// Polls GET /v1/jobs/{id} (every 20 ms) until `pred` holds; throws after `timeout_s`.
-    json wait_job(int64_t id, const std::function<bool(const json&)>& pred, double timeout_s, const std::string& what) const;
+    json wait_job(int64_t id, const std::function<bool(const json&)>& pred, double timeout_s,
+                  const std::string& what) const;
     json wait_status(int64_t id, const std::string& status, double timeout_s = 30) const;
     /// Until the job is finished (succeeded, failed or canceled).
     json wait_finished(int64_t id, double timeout_s = 30) const;
@@ -106,11 +113,12 @@ public:
     std::string metrics_text() const;
     /// /metrics, parsed, once `settled` holds (or after `timeout_s`: the last one). A job's final
     /// status can be visible a moment before its counters move.
-    PromText metrics_when(const std::function<bool(const PromText&)>& settled, double timeout_s = 3) const;
+    PromText metrics_when(const std::function<bool(const PromText&)>& settled,
+                          double timeout_s = 3) const;
     /// The last `max_bytes` of the server's log (stderr).
     std::string log_tail(size_t max_bytes = 6000) const;
 
-private:
+  private:
     void reap(int status);
     std::filesystem::path m_data_dir;
     std::vector<std::string> m_args;
@@ -154,9 +162,10 @@ struct PromText {
     std::vector<PromSample> samples;
     std::map<std::string, std::string> types;  ///< family -> counter | gauge | histogram | ...
     std::map<std::string, std::string> helps;
-    std::vector<std::string> errors;           ///< every format violation found, with line numbers
+    std::vector<std::string> errors;  ///< every format violation found, with line numbers
     /// The value of the series `name{labels}`; nullopt when absent.
-    std::optional<double> value(const std::string& name, const std::map<std::string, std::string>& labels = {}) const;
+    std::optional<double> value(const std::string& name,
+                                const std::map<std::string, std::string>& labels = {}) const;
 };
 /// Parses and checks the exposition (syntax, HELP/TYPE, grouping, histogram consistency).
 PromText parse_prometheus(const std::string& text);

@@ -12,7 +12,10 @@
 namespace mist::test {
 
 EstimateImage::EstimateImage(int w, int h)
-    : width(w), height(h), mean(size_t(w) * size_t(h) * 3), var(size_t(w) * size_t(h) * 3),
+    : width(w),
+      height(h),
+      mean(size_t(w) * size_t(h) * 3),
+      var(size_t(w) * size_t(h) * 3),
       count(size_t(w) * size_t(h), 1) {}
 
 EstimateImage estimate_from_film(const Film& film) {
@@ -31,9 +34,11 @@ EstimateImage estimate_from_film(const Film& film) {
     return img;
 }
 
-EstimateImage estimate_from_values(int width, int height, const std::vector<double>& values, double std_error) {
+EstimateImage estimate_from_values(int width, int height, const std::vector<double>& values,
+                                   double std_error) {
     EstimateImage img(width, height);
-    if (values.size() != img.mean.size()) throw std::invalid_argument("estimate_from_values: size mismatch");
+    if (values.size() != img.mean.size())
+        throw std::invalid_argument("estimate_from_values: size mismatch");
     img.mean = values;
     std::fill(img.var.begin(), img.var.end(), std_error * std_error);
     return img;
@@ -64,11 +69,14 @@ EstimateImage block_average(const EstimateImage& img, int block, const std::vect
 }
 
 RealisationStats::RealisationStats(int width, int height)
-    : m_width(width), m_height(height), m_mean(size_t(width) * size_t(height) * 3),
+    : m_width(width),
+      m_height(height),
+      m_mean(size_t(width) * size_t(height) * 3),
       m_m2(m_mean.size()) {}
 
 void RealisationStats::add(const std::vector<double>& values) {
-    if (values.size() != m_mean.size()) throw std::invalid_argument("RealisationStats::add: size mismatch");
+    if (values.size() != m_mean.size())
+        throw std::invalid_argument("RealisationStats::add: size mismatch");
     ++m_n;
     for (size_t i = 0; i < values.size(); ++i) {
         const double d = values[i] - m_mean[i];
@@ -106,7 +114,8 @@ double z_critical(double alpha_1) {
 }
 
 ZTestResult z_test(const EstimateImage& a, const EstimateImage& b, const ZTestOptions& o) {
-    if (a.width != b.width || a.height != b.height) throw std::invalid_argument("z_test: image sizes differ");
+    if (a.width != b.width || a.height != b.height)
+        throw std::invalid_argument("z_test: image sizes differ");
     ZTestResult r;
     r.width = a.width;
     r.height = a.height;
@@ -125,7 +134,8 @@ ZTestResult z_test(const EstimateImage& a, const EstimateImage& b, const ZTestOp
                 z = d / std::sqrt(var);
                 trivial = false;
             } else if (std::abs(d) > 1e-6 * std::max(std::abs(ma), std::abs(mb)) + 1e-12) {
-                z = d > 0 ? std::numeric_limits<double>::infinity() : -std::numeric_limits<double>::infinity();
+                z = d > 0 ? std::numeric_limits<double>::infinity()
+                          : -std::numeric_limits<double>::infinity();
                 trivial = false;
             }
             r.z[k] = z;
@@ -159,8 +169,9 @@ ZTestResult z_test(const EstimateImage& a, const EstimateImage& b, const ZTestOp
     r.mean_z = n_z ? sum_z / double(n_z) : 0.0;
     r.mean_z2 = n_z ? sum_z2 / double(n_z) : 0.0;
     const size_t k = std::min(all.size(), size_t(std::max(o.worst_count, 0)));
-    std::partial_sort(all.begin(), all.begin() + std::ptrdiff_t(k), all.end(),
-                      [](const ZElement& p, const ZElement& q) { return p.max_abs_z > q.max_abs_z; });
+    std::partial_sort(
+        all.begin(), all.begin() + std::ptrdiff_t(k), all.end(),
+        [](const ZElement& p, const ZElement& q) { return p.max_abs_z > q.max_abs_z; });
     r.worst.assign(all.begin(), all.begin() + std::ptrdiff_t(k));
     return r;
 }
@@ -168,10 +179,10 @@ ZTestResult z_test(const EstimateImage& a, const EstimateImage& b, const ZTestOp
 std::string ZTestResult::summary() const {
     std::ostringstream s;
     s.precision(4);
-    s << passed << " / " << tested << " elements pass (" << 100.0 * pass_fraction() << " %; " << trivial
-      << " trivial not counted), z_crit "
-      << z_crit << " (Sidak over " << channel_tests << " channel tests), max |Z| " << max_abs_z
-      << ", mean Z " << mean_z << ", mean Z^2 " << mean_z2;
+    s << passed << " / " << tested << " elements pass (" << 100.0 * pass_fraction() << " %; "
+      << trivial << " trivial not counted), z_crit " << z_crit << " (Sidak over " << channel_tests
+      << " channel tests), max |Z| " << max_abs_z << ", mean Z " << mean_z << ", mean Z^2 "
+      << mean_z2;
     for (const ZElement& e : worst) {
         s << "\n  (" << e.x << ", " << e.y << ") |Z| " << e.max_abs_z << ": a = [" << e.a[0] << " "
           << e.a[1] << " " << e.a[2] << "], b = [" << e.b[0] << " " << e.b[1] << " " << e.b[2]

@@ -40,25 +40,27 @@ struct EstimateImage {
 EstimateImage estimate_from_film(const Film& film);
 
 /// Per pixel: `values` (3 per pixel) with one known standard error `std_error` everywhere.
-EstimateImage estimate_from_values(int width, int height, const std::vector<double>& values, double std_error);
+EstimateImage estimate_from_values(int width, int height, const std::vector<double>& values,
+                                   double std_error);
 
 /// Averages `block` x `block` pixels (edge blocks are smaller). Pixels with count 0, or with
 /// `mask` (one byte per pixel, if given) 0, are left out; a block with none left has count 0.
-EstimateImage block_average(const EstimateImage& img, int block, const std::vector<uint8_t>* mask = nullptr);
+EstimateImage block_average(const EstimateImage& img, int block,
+                            const std::vector<uint8_t>* mask = nullptr);
 
 /// Mean and variance of independent realisations of an image, per element and channel
 /// (Welford). `estimate()` gives the mean of the realisations with the variance of that mean;
 /// `single_draw()` gives the same mean with the variance of ONE realisation (what a reference
 /// that is a single draw of the same estimator has).
 class RealisationStats {
-public:
+  public:
     RealisationStats(int width, int height);
     void add(const std::vector<double>& values);  ///< 3 per pixel
     int realisations() const { return int(m_n); }
     EstimateImage estimate() const;
     EstimateImage single_draw() const;
 
-private:
+  private:
     int m_width, m_height;
     uint64_t m_n = 0;
     std::vector<double> m_mean, m_m2;
@@ -102,14 +104,15 @@ struct ZTestResult {
     double mean_z = 0, mean_z2 = 0;
     std::vector<ZElement> worst;
     int width = 0, height = 0;
-    std::vector<double> z;   ///< signed Z, 3 per element (0 where not tested)
+    std::vector<double> z;  ///< signed Z, 3 per element (0 where not tested)
 
     double pass_fraction() const { return tested ? double(passed) / double(tested) : 1.0; }
     std::string summary() const;
 };
 
 /// Z-test of every element with count > 0 in both images (same size).
-ZTestResult z_test(const EstimateImage& a, const EstimateImage& b, const ZTestOptions& options = {});
+ZTestResult z_test(const EstimateImage& a, const EstimateImage& b,
+                   const ZTestOptions& options = {});
 
 /// A film holding `img` (means, variances of the means) for write_image.
 Film film_from_estimate(const EstimateImage& img);

@@ -24,7 +24,9 @@ LoadedScene from_cse168(Cse168Scene parsed) {
 
 }  // namespace
 
-LoadedScene load_test_file(const std::filesystem::path& path) { return from_cse168(read_cse168_file(path)); }
+LoadedScene load_test_file(const std::filesystem::path& path) {
+    return from_cse168(read_cse168_file(path));
+}
 
 LoadedScene load_test_text(std::string_view text, const std::string& name) {
     return from_cse168(parse_cse168(text, name));
@@ -43,7 +45,8 @@ void apply_overrides(LoadedScene& scene, const RenderOverrides& o) {
     if (o.spp) scene.settings.spp = *o.spp;
     if (o.seed) scene.settings.seed = *o.seed;
     std::vector<SettingAssignment> assignments;
-    for (const auto& [key, value] : o.settings) assignments.push_back({key, value, "test override"});
+    for (const auto& [key, value] : o.settings)
+        assignments.push_back({key, value, "test override"});
     apply_settings(scene.settings, assignments);
 }
 
@@ -100,8 +103,11 @@ void write_image8(const std::filesystem::path& path, const Image8& img, int jpeg
         spec.attribute("jpeg:subsampling", "4:2:0");
     }
     auto out = OIIO::ImageOutput::create(path.string());
-    if (!out) throw std::runtime_error(path.string() + ": cannot create image writer: " + OIIO::geterror());
-    if (!out->open(path.string(), spec) || !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()) || !out->close())
+    if (!out)
+        throw std::runtime_error(path.string() +
+                                 ": cannot create image writer: " + OIIO::geterror());
+    if (!out->open(path.string(), spec) ||
+        !out->write_image(OIIO::TypeDesc::UINT8, img.rgb.data()) || !out->close())
         throw std::runtime_error(path.string() + ": cannot write image: " + out->geterror());
 }
 

@@ -53,14 +53,18 @@ void scale_resolution(CameraDesc& camera, int width);
 Film render(const Scene& scene, const RenderSettings& settings);
 /// Builds the scene and renders it.
 Film render(const SceneDesc& desc, const RenderSettings& settings);
-inline Film render(const LoadedScene& s) { return render(s.desc, s.settings); }
+inline Film render(const LoadedScene& s) {
+    return render(s.desc, s.settings);
+}
 
 /// The film as the PNG writer stores it: interleaved RGB, to_8bit(mean, gamma) per channel.
 struct Image8 {
     int width = 0, height = 0;
     std::vector<uint8_t> rgb;  ///< 3 per pixel, row 0 at the top
 
-    uint8_t at(int x, int y, int c) const { return rgb[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)]; }
+    uint8_t at(int x, int y, int c) const {
+        return rgb[(size_t(y) * size_t(width) + size_t(x)) * 3 + size_t(c)];
+    }
 };
 Image8 to_image8(const Film& film, float gamma);
 /// Reads an 8-bit RGB image (PNG or JPEG) exactly: OIIO's [0,1] floats back to 0..255.

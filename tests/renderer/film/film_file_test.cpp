@@ -81,7 +81,8 @@ TEST(FilmFile, ResumedRenderMatchesAnUninterruptedOne) {
     save_film(path, first, 3);
     auto resumed = load_film(path, 12, 10, false);
     ASSERT_TRUE(resumed);
-    const RenderResult rest = render_progressive(*scene, settings, resumed->film, {8, 0, resumed->spp_done, true});
+    const RenderResult rest =
+        render_progressive(*scene, settings, resumed->film, {8, 0, resumed->spp_done, true});
     EXPECT_EQ(rest.spp_done, 8u);
     double max_rel = 0;
     for (int y = 0; y < 10; ++y)
@@ -101,12 +102,13 @@ TEST(FilmFile, WholePassesLeaveTheFilmAtTheLastCompletedPassOnCancel) {
     Film film(12, 10, false);
     RenderControl control;
     uint32_t seen = 0;
-    render_progressive(*scene, settings, film, {64, 0, 0, true}, &control, [&](uint32_t done, const RenderResult&) {
-        seen = done;
-        // Passes of 1, 2, 4 spp: after the second (3 spp) the third is canceled before its
-        // first tile, and must leave no trace in the film.
-        if (done >= 3) control.cancel = true;
-    });
+    render_progressive(*scene, settings, film, {64, 0, 0, true}, &control,
+                       [&](uint32_t done, const RenderResult&) {
+                           seen = done;
+                           // Passes of 1, 2, 4 spp: after the second (3 spp) the third is canceled
+                           // before its first tile, and must leave no trace in the film.
+                           if (done >= 3) control.cancel = true;
+                       });
     EXPECT_EQ(seen, 3u);
     for (int y = 0; y < 10; ++y)
         for (int x = 0; x < 12; ++x) EXPECT_EQ(film.pixel(x, y).count, 3u) << x << "," << y;

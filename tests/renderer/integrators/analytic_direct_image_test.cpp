@@ -38,16 +38,19 @@ Diff8 diff(const Film& film, float gamma, const test::Image8& ref, bool print) {
                 ++d.differing;
                 d.max_diff = std::max(d.max_diff, std::abs(a - b));
                 const double v = 255.0 * std::pow(double(film.pixel(x, y).mean[c]), 1.0 / gamma);
-                d.max_boundary_distance = std::max(d.max_boundary_distance, std::abs(v - std::round(v)));
+                d.max_boundary_distance =
+                    std::max(d.max_boundary_distance, std::abs(v - std::round(v)));
                 if (print && printed++ < 20)
-                    std::printf("  (%d, %d) channel %d: mist %d, reference %d, mist 255 v = %.6f\n", x, y, c, a, b, v);
+                    std::printf("  (%d, %d) channel %d: mist %d, reference %d, mist 255 v = %.6f\n",
+                                x, y, c, a, b, v);
             }
     return d;
 }
 
 /// Renders analytic-fake.test with every light's radiance times `light_scale`.
 Film render_analytic(float light_scale, float* gamma) {
-    test::LoadedScene s = test::load_test_file(test::cse168_dir() / "references/hw2/analytic-fake.test");
+    test::LoadedScene s =
+        test::load_test_file(test::cse168_dir() / "references/hw2/analytic-fake.test");
     EXPECT_EQ(s.settings.integrator, IntegratorKind::AnalyticDirect);
     EXPECT_EQ(s.settings.spp, 1);
     EXPECT_EQ(s.settings.sampler, SamplerKind::Centered);
@@ -56,7 +59,9 @@ Film render_analytic(float light_scale, float* gamma) {
     return test::render(s);
 }
 
-test::Image8 reference() { return test::read_image8(test::cse168_dir() / "references/hw2/analytic-fake.png"); }
+test::Image8 reference() {
+    return test::read_image8(test::cse168_dir() / "references/hw2/analytic-fake.png");
+}
 
 TEST(AnalyticDirectImage, MatchesCourseReferenceUpToFloatRounding) {
     const auto start = std::chrono::steady_clock::now();
@@ -66,10 +71,11 @@ TEST(AnalyticDirectImage, MatchesCourseReferenceUpToFloatRounding) {
     ASSERT_EQ(film.width(), ref.width);
     ASSERT_EQ(film.height(), ref.height);
     const Diff8 d = diff(film, gamma, ref, true);
-    std::printf("analytic-fake: %zu of %zu channel values differ (%.5f %% identical), max |diff| %d LSB, "
-                "differing values at most %.2e LSB from a truncation boundary, %.2f s\n",
-                d.differing, d.channels, 100.0 * d.identical_fraction(), d.max_diff, d.max_boundary_distance,
-                test::seconds_since(start));
+    std::printf(
+        "analytic-fake: %zu of %zu channel values differ (%.5f %% identical), max |diff| %d LSB, "
+        "differing values at most %.2e LSB from a truncation boundary, %.2f s\n",
+        d.differing, d.channels, 100.0 * d.identical_fraction(), d.max_diff,
+        d.max_boundary_distance, test::seconds_since(start));
     // Measured: 19 of 921600 values (99.998 % identical) differ, each by 1 LSB, and each has
     // 255 v within 1.7e-4 of an integer (e.g. 29.999974 truncates to 29, the course got 30):
     // float32 rounding of the polygon-irradiance sum (acos of nearly parallel edges, cancelling
@@ -81,8 +87,10 @@ TEST(AnalyticDirectImage, MatchesCourseReferenceUpToFloatRounding) {
     EXPECT_LE(d.max_boundary_distance, 1e-3);
     if (HasFailure()) {
         const test::Image8 img = test::to_image8(film, gamma);
-        const auto a = test::estimate_from_values(img.width, img.height, {img.rgb.begin(), img.rgb.end()}, 0.0);
-        const auto b = test::estimate_from_values(ref.width, ref.height, {ref.rgb.begin(), ref.rgb.end()}, 0.0);
+        const auto a = test::estimate_from_values(img.width, img.height,
+                                                  {img.rgb.begin(), img.rgb.end()}, 0.0);
+        const auto b = test::estimate_from_values(ref.width, ref.height,
+                                                  {ref.rgb.begin(), ref.rgb.end()}, 0.0);
         test::write_comparison("analytic-fake", a, b, test::z_test(a, b));
     }
 }

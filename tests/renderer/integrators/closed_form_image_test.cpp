@@ -53,24 +53,28 @@ SceneDesc sphere_scene(float albedo, Rgb emission) {
 }
 
 std::string strategy_name(DirectionSampling s, NeeMode n) {
-    const char* sn = s == DirectionSampling::Hemisphere ? "hemisphere" : s == DirectionSampling::Cosine ? "cosine" : "brdf";
+    const char* sn = s == DirectionSampling::Hemisphere ? "hemisphere"
+                     : s == DirectionSampling::Cosine   ? "cosine"
+                                                        : "brdf";
     const char* nn = n == NeeMode::Off ? "off" : n == NeeMode::On ? "on" : "mis";
     return std::string("importance_sampling=") + sn + " nee=" + nn;
 }
 
 struct Check {
     test::ZTestResult pixels, whole;
-    bool passes() const { return pixels.pass_fraction() >= kRequiredPassFraction && whole.passed == whole.tested; }
+    bool passes() const {
+        return pixels.pass_fraction() >= kRequiredPassFraction && whole.passed == whole.tested;
+    }
 };
 
 /// Renders `desc` and Z-tests every pixel and the image mean against the constant `expected`.
-Check check_constant(const SceneDesc& desc, const RenderSettings& settings, double expected, double family,
-                     const std::string& label) {
+Check check_constant(const SceneDesc& desc, const RenderSettings& settings, double expected,
+                     double family, const std::string& label) {
     const auto start = std::chrono::steady_clock::now();
     const Film film = test::render(desc, settings);
     const test::EstimateImage img = test::estimate_from_film(film);
-    const test::EstimateImage ref =
-        test::estimate_from_values(img.width, img.height, std::vector<double>(img.mean.size(), expected), 0.0);
+    const test::EstimateImage ref = test::estimate_from_values(
+        img.width, img.height, std::vector<double>(img.mean.size(), expected), 0.0);
     test::ZTestOptions o;
     o.family_size = family;
     // Float32 rounding: hit points lie on the unit sphere only to ~1e-7 relative, so even a
@@ -83,22 +87,26 @@ Check check_constant(const SceneDesc& desc, const RenderSettings& settings, doub
     c.pixels = test::z_test(img, ref, o);
     c.whole = test::z_test(test::block_average(img, kSize), test::block_average(ref, kSize), o);
     const test::EstimateImage whole = test::block_average(img, kSize);
-    std::printf("%-45s spp %4d: image mean %.6f (expected %.6f, standard error %.2e), pixels: %zu / %zu pass, "
-                "max |Z| %.2f (z_crit %.2f), whole-image |Z| %.2f, %.2f s\n",
-                label.c_str(), settings.spp, whole.m(0, 0, 0), expected, std::sqrt(whole.v(0, 0, 0)),
-                c.pixels.passed + c.pixels.trivial, c.pixels.tested + c.pixels.trivial, c.pixels.max_abs_z,
-                c.pixels.z_crit, c.whole.max_abs_z, test::seconds_since(start));
+    std::printf(
+        "%-45s spp %4d: image mean %.6f (expected %.6f, standard error %.2e), pixels: %zu / %zu "
+        "pass, "
+        "max |Z| %.2f (z_crit %.2f), whole-image |Z| %.2f, %.2f s\n",
+        label.c_str(), settings.spp, whole.m(0, 0, 0), expected, std::sqrt(whole.v(0, 0, 0)),
+        c.pixels.passed + c.pixels.trivial, c.pixels.tested + c.pixels.trivial, c.pixels.max_abs_z,
+        c.pixels.z_crit, c.whole.max_abs_z, test::seconds_since(start));
     if (!c.passes()) {
         std::printf("  %s\n", c.pixels.summary().c_str());
         std::string name = "closed_form_" + label;
         for (char& ch : name)
             if (!std::isalnum(static_cast<unsigned char>(ch))) ch = '_';
-        std::printf("  images written to %s\n", test::write_comparison(name, img, ref, c.pixels).c_str());
+        std::printf("  images written to %s\n",
+                    test::write_comparison(name, img, ref, c.pixels).c_str());
     }
     return c;
 }
 
-RenderSettings path_settings(DirectionSampling s, NeeMode n, int max_depth, bool rr, int spp, uint64_t seed) {
+RenderSettings path_settings(DirectionSampling s, NeeMode n, int max_depth, bool rr, int spp,
+                             uint64_t seed) {
     RenderSettings r;
     r.integrator = IntegratorKind::PathTracer;
     r.importance_sampling = s;
@@ -111,7 +119,8 @@ RenderSettings path_settings(DirectionSampling s, NeeMode n, int max_depth, bool
     return r;
 }
 
-constexpr DirectionSampling kSamplings[] = {DirectionSampling::Hemisphere, DirectionSampling::Cosine, DirectionSampling::Brdf};
+constexpr DirectionSampling kSamplings[] = {DirectionSampling::Hemisphere,
+                                            DirectionSampling::Cosine, DirectionSampling::Brdf};
 constexpr NeeMode kNees[] = {NeeMode::Off, NeeMode::On, NeeMode::Mis};
 
 // 9 strategies x 2 depth settings in one family.
@@ -122,13 +131,14 @@ TEST(ClosedFormImage, EmissiveFurnaceEveryStrategy) {
     for (DirectionSampling s : kSamplings)
         for (NeeMode n : kNees) {
             // Unbounded paths, Russian roulette: Le / (1 - a) = 1.
-            EXPECT_TRUE(check_constant(desc, path_settings(s, n, -1, true, 1024, seed++), le / (1 - a), 18,
-                                       strategy_name(s, n) + " max_depth=-1 rr")
+            EXPECT_TRUE(check_constant(desc, path_settings(s, n, -1, true, 1024, seed++),
+                                       le / (1 - a), 18, strategy_name(s, n) + " max_depth=-1 rr")
                             .passes());
             // Five bounces, no roulette: Le (1 - a^6) / (1 - a) = 63/64 (cosine and BRDF sampling
             // of a Lambertian are then zero-variance estimators: exact equality).
             EXPECT_TRUE(check_constant(desc, path_settings(s, n, 5, false, 64, seed++),
-                                       le * (1 - std::pow(a, 6.0)) / (1 - a), 18, strategy_name(s, n) + " max_depth=5")
+                                       le * (1 - std::pow(a, 6.0)) / (1 - a), 18,
+                                       strategy_name(s, n) + " max_depth=5")
                             .passes());
         }
 }
@@ -138,8 +148,9 @@ TEST(ClosedFormImage, EmissiveFurnaceNegativeControlAlbedoOnePercentHighFails) {
     // At 1024 spp the image mean's standard error is 1.4e-3, so a 1 % bias is ~7 standard
     // errors: the furnace tests resolve biases of about 0.5 %.
     const SceneDesc desc = sphere_scene(0.505f, {0.5f, 0.5f, 0.5f});
-    const Check c = check_constant(desc, path_settings(DirectionSampling::Brdf, NeeMode::Mis, -1, true, 1024, 7), 1.0, 1,
-                                   "control: kd 0.505 tested against kd 0.5");
+    const Check c = check_constant(
+        desc, path_settings(DirectionSampling::Brdf, NeeMode::Mis, -1, true, 1024, 7), 1.0, 1,
+        "control: kd 0.505 tested against kd 0.5");
     EXPECT_FALSE(c.passes());
     EXPECT_GT(c.whole.max_abs_z, c.whole.z_crit);
 }
@@ -179,8 +190,8 @@ TEST(ClosedFormImage, PointLightInSphereGlobalIlluminationEveryStrategy) {
     uint64_t seed = 300;
     for (DirectionSampling s : kSamplings)
         for (NeeMode n : kNees)
-            EXPECT_TRUE(check_constant(desc, path_settings(s, n, -1, true, 1024, seed++), expected, 9,
-                                       strategy_name(s, n) + " max_depth=-1 rr")
+            EXPECT_TRUE(check_constant(desc, path_settings(s, n, -1, true, 1024, seed++), expected,
+                                       9, strategy_name(s, n) + " max_depth=-1 rr")
                             .passes());
 }
 

@@ -96,12 +96,14 @@ std::vector<uint8_t> pixel_mask(const Scene& scene, const SceneDesc& desc, const
             for (int i = 0; i < 5; ++i)
                 for (int j = 0; j < 5; ++j) {
                     SurfaceHit hit;
-                    if (!scene.intersect(scene.camera.generate_ray(float(x) + 0.25f * float(i), float(y) + 0.25f * float(j)),
+                    if (!scene.intersect(scene.camera.generate_ray(float(x) + 0.25f * float(i),
+                                                                   float(y) + 0.25f * float(j)),
                                          hit, counters))
                         continue;
                     if (hit.light >= 0 || hit.material >= desc.materials.size()) continue;
                     const MaterialDesc& m = desc.materials[hit.material];
-                    if (m.brdf == BrdfKind::Ggx && m.roughness < e.min_ggx_roughness) bad[size_t(y) * size_t(w) + size_t(x)] = 1;
+                    if (m.brdf == BrdfKind::Ggx && m.roughness < e.min_ggx_roughness)
+                        bad[size_t(y) * size_t(w) + size_t(x)] = 1;
                 }
     std::vector<uint8_t> mask(bad.size(), 1);
     for (int y = 0; y < h; ++y)
@@ -109,7 +111,8 @@ std::vector<uint8_t> pixel_mask(const Scene& scene, const SceneDesc& desc, const
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int u = x + dx, v = y + dy;
-                    if (u >= 0 && v >= 0 && u < w && v < h && bad[size_t(v) * size_t(w) + size_t(u)])
+                    if (u >= 0 && v >= 0 && u < w && v < h &&
+                        bad[size_t(v) * size_t(w) + size_t(u)])
                         mask[size_t(y) * size_t(w) + size_t(x)] = 0;
                 }
     return mask;
@@ -119,7 +122,8 @@ std::vector<uint8_t> pixel_mask(const Scene& scene, const SceneDesc& desc, const
 void drop_black(test::EstimateImage& a, test::EstimateImage& b) {
     for (size_t i = 0; i < a.count.size(); ++i) {
         bool black = true;
-        for (size_t c = 0; c < 3; ++c) black = black && a.mean[i * 3 + c] < kBlackLevel && b.mean[i * 3 + c] < kBlackLevel;
+        for (size_t c = 0; c < 3; ++c)
+            black = black && a.mean[i * 3 + c] < kBlackLevel && b.mean[i * 3 + c] < kBlackLevel;
         if (black) a.count[i] = b.count[i] = 0;
     }
 }
@@ -129,14 +133,17 @@ struct Outcome {
     double excluded_pixels = 0;
     bool whole_image_only = false;
     bool passes() const {
-        return (whole_image_only || blocks.pass_fraction() >= kRequiredPassFraction) && whole.passed == whole.tested;
+        return (whole_image_only || blocks.pass_fraction() >= kRequiredPassFraction) &&
+               whole.passed == whole.tested;
     }
 };
 
-Outcome compare(const Film& film, const Film& ref_film, const std::vector<uint8_t>& mask, double family,
-                bool whole_image_only = false) {
-    const test::EstimateImage img = test::estimate_from_film(film), ref = test::estimate_from_film(ref_film);
-    test::EstimateImage a = test::block_average(img, kBlock, &mask), b = test::block_average(ref, kBlock, &mask);
+Outcome compare(const Film& film, const Film& ref_film, const std::vector<uint8_t>& mask,
+                double family, bool whole_image_only = false) {
+    const test::EstimateImage img = test::estimate_from_film(film),
+                              ref = test::estimate_from_film(ref_film);
+    test::EstimateImage a = test::block_average(img, kBlock, &mask),
+                        b = test::block_average(ref, kBlock, &mask);
     drop_black(a, b);
     test::ZTestOptions o;
     o.family_size = family;
@@ -145,7 +152,8 @@ Outcome compare(const Film& film, const Film& ref_film, const std::vector<uint8_
     out.whole_image_only = whole_image_only;
     out.blocks = test::z_test(a, b, o);
     const int all = std::max(img.width, img.height);
-    out.whole = test::z_test(test::block_average(img, all, &mask), test::block_average(ref, all, &mask), o);
+    out.whole =
+        test::z_test(test::block_average(img, all, &mask), test::block_average(ref, all, &mask), o);
     size_t excluded = 0;
     for (uint8_t m : mask) excluded += m == 0;
     out.excluded_pixels = double(excluded) / double(mask.size());
@@ -155,15 +163,22 @@ Outcome compare(const Film& film, const Film& ref_film, const std::vector<uint8_
 std::vector<Combination> every_combination(const test::LoadedScene& s) {
     std::vector<Combination> v;
     for (const char* is : {"hemisphere", "cosine", "brdf"})
-        for (const char* nee : {"off", "on", "mis"}) v.push_back({{{"importance_sampling", is}, {"nee", nee}}, {}});
-    v.push_back({{{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}}, {}});
-    v.push_back({{{"importance_sampling", "brdf"}, {"nee", "mis"}, {"russian_roulette", s.settings.russian_roulette ? "off" : "on"}}, {}});
+        for (const char* nee : {"off", "on", "mis"})
+            v.push_back({{{"importance_sampling", is}, {"nee", nee}}, {}});
+    v.push_back(
+        {{{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}}, {}});
+    v.push_back({{{"importance_sampling", "brdf"},
+                  {"nee", "mis"},
+                  {"russian_roulette", s.settings.russian_roulette ? "off" : "on"}},
+                 {}});
     return v;
 }
 
 /// Loads `file` at `width` pixels, renders the reference and every combination, tests each.
-const Settings kReferenceSettings = {
-    {"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "power"}, {"russian_roulette", "off"}};
+const Settings kReferenceSettings = {{"importance_sampling", "brdf"},
+                                     {"nee", "mis"},
+                                     {"mis_heuristic", "power"},
+                                     {"russian_roulette", "off"}};
 
 test::LoadedScene load_scaled(const std::string& file, int width) {
     test::LoadedScene base = test::load_test_file(test::cse168_dir() / "scenes" / file);
@@ -171,7 +186,8 @@ test::LoadedScene load_scaled(const std::string& file, int width) {
     return base;
 }
 
-Film render_with(const Scene& scene, const test::LoadedScene& base, int spp, uint64_t seed, const Settings& settings) {
+Film render_with(const Scene& scene, const test::LoadedScene& base, int spp, uint64_t seed,
+                 const Settings& settings) {
     test::LoadedScene s = base;
     test::RenderOverrides o;
     o.spp = spp;
@@ -181,34 +197,42 @@ Film render_with(const Scene& scene, const test::LoadedScene& base, int spp, uin
     return test::render(scene, s.settings);
 }
 
-void run_scene(const std::string& file, int width, int spp, int reference_spp,
-               const std::function<std::vector<Combination>(const test::LoadedScene&)>& combinations) {
+void run_scene(
+    const std::string& file, int width, int spp, int reference_spp,
+    const std::function<std::vector<Combination>(const test::LoadedScene&)>& combinations) {
     const auto start = std::chrono::steady_clock::now();
     const test::LoadedScene base = load_scaled(file, width);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
     const Film ref_film = render_with(*scene, base, reference_spp, 1, kReferenceSettings);
-    std::printf("%s at %dx%d: reference (%s, %d spp) %.1f s\n", file.c_str(), base.desc.camera.width,
-                base.desc.camera.height, describe(kReferenceSettings).c_str(), reference_spp,
-                test::seconds_since(start));
+    std::printf("%s at %dx%d: reference (%s, %d spp) %.1f s\n", file.c_str(),
+                base.desc.camera.width, base.desc.camera.height,
+                describe(kReferenceSettings).c_str(), reference_spp, test::seconds_since(start));
 
     const std::vector<Combination> combos = combinations(base);
     uint64_t seed = 1000;
     for (const Combination& c : combos) {
         const auto t0 = std::chrono::steady_clock::now();
         const Film film = render_with(*scene, base, spp, seed++, c.settings);
-        const Outcome r = compare(film, ref_film, pixel_mask(*scene, base.desc, c.exclude), double(combos.size()),
-                                  c.whole_image_only);
-        std::printf("  %-62s %4d spp %5.1f s: %s%5.1f %% of blocks pass (%zu / %zu, %zu black, %.0f %% of pixels excluded), "
-                    "max |Z| %.2f (z_crit %.2f), mean Z %+.3f, mean Z^2 %.3f; whole image Z %+.2f %+.2f %+.2f\n",
-                    describe(c.settings).c_str(), spp, test::seconds_since(t0),
-                    c.whole_image_only ? "[whole image only; for information:] " : "", 100 * r.blocks.pass_fraction(),
-                    r.blocks.passed, r.blocks.tested, r.blocks.trivial, 100 * r.excluded_pixels, r.blocks.max_abs_z,
-                    r.blocks.z_crit, r.blocks.mean_z, r.blocks.mean_z2, r.whole.z[0], r.whole.z[1], r.whole.z[2]);
-        EXPECT_TRUE(r.passes()) << file << ", " << describe(c.settings) << ":\n" << r.blocks.summary();
+        const Outcome r = compare(film, ref_film, pixel_mask(*scene, base.desc, c.exclude),
+                                  double(combos.size()), c.whole_image_only);
+        std::printf(
+            "  %-62s %4d spp %5.1f s: %s%5.1f %% of blocks pass (%zu / %zu, %zu black, %.0f %% of "
+            "pixels excluded), "
+            "max |Z| %.2f (z_crit %.2f), mean Z %+.3f, mean Z^2 %.3f; whole image Z %+.2f %+.2f "
+            "%+.2f\n",
+            describe(c.settings).c_str(), spp, test::seconds_since(t0),
+            c.whole_image_only ? "[whole image only; for information:] " : "",
+            100 * r.blocks.pass_fraction(), r.blocks.passed, r.blocks.tested, r.blocks.trivial,
+            100 * r.excluded_pixels, r.blocks.max_abs_z, r.blocks.z_crit, r.blocks.mean_z,
+            r.blocks.mean_z2, r.whole.z[0], r.whole.z[1], r.whole.z[2]);
+        EXPECT_TRUE(r.passes()) << file << ", " << describe(c.settings) << ":\n"
+                                << r.blocks.summary();
         if (!r.passes()) {
-            const std::string name = "consistency_" + std::string(std::filesystem::path(file).stem()) + "_" +
+            const std::string name = "consistency_" +
+                                     std::string(std::filesystem::path(file).stem()) + "_" +
                                      std::to_string(seed - 1);
-            const test::EstimateImage a = test::estimate_from_film(film), b = test::estimate_from_film(ref_film);
+            const test::EstimateImage a = test::estimate_from_film(film),
+                                      b = test::estimate_from_film(ref_film);
             test::write_comparison(name, a, b, test::z_test(a, b));
         }
     }
@@ -216,7 +240,8 @@ void run_scene(const std::string& file, int width, int spp, int reference_spp,
 }
 
 TEST(ConsistencyImage, CornellSimpleEveryStrategy) {
-    run_scene("hw3/cornellSimple.test", 24, 2048, 2048, [](const test::LoadedScene& s) { return every_combination(s); });
+    run_scene("hw3/cornellSimple.test", 24, 2048, 2048,
+              [](const test::LoadedScene& s) { return every_combination(s); });
 }
 
 // cornellNEE.test is cornellSimple.test plus `nexteventestimation on`, which every combination
@@ -228,7 +253,8 @@ TEST(ConsistencyImage, CornellNeeOwnSettings) {
 }
 
 TEST(ConsistencyImage, CornellRussianRouletteEveryStrategy) {
-    run_scene("hw3/cornellRR.test", 24, 2048, 2048, [](const test::LoadedScene& s) { return every_combination(s); });
+    run_scene("hw3/cornellRR.test", 24, 2048, 2048,
+              [](const test::LoadedScene& s) { return every_combination(s); });
 }
 
 TEST(ConsistencyImage, CornellMisEveryStrategy) {
@@ -243,7 +269,8 @@ TEST(ConsistencyImage, GgxEveryStrategy) {
     run_scene("hw4/ggx.test", 48, 4096, 4096, [](const test::LoadedScene& s) {
         std::vector<Combination> v = every_combination(s);
         for (Combination& c : v)
-            if (c.settings[0].second != "brdf" || c.settings[1].second == "off") c.exclude.min_ggx_roughness = 0.1f;
+            if (c.settings[0].second != "brdf" || c.settings[1].second == "off")
+                c.exclude.min_ggx_roughness = 0.1f;
         return v;
     });
 }
@@ -283,24 +310,30 @@ Outcome control(const std::function<void(test::LoadedScene&)>& break_it, const c
     o.settings = kReferenceSettings;
     test::apply_overrides(s, o);
     const Film film = test::render(*wrong_scene, s.settings);
-    const Outcome r = compare(film, ref_film, std::vector<uint8_t>(size_t(film.width()) * size_t(film.height()), 1), 1);
-    std::printf("control (%s): %.1f %% of blocks pass (%zu / %zu), max |Z| %.2f (z_crit %.2f); whole image Z %+.2f "
-                "%+.2f %+.2f (z_crit %.2f)\n",
-                what, 100 * r.blocks.pass_fraction(), r.blocks.passed, r.blocks.tested, r.blocks.max_abs_z,
-                r.blocks.z_crit, r.whole.z[0], r.whole.z[1], r.whole.z[2], r.whole.z_crit);
+    const Outcome r = compare(
+        film, ref_film, std::vector<uint8_t>(size_t(film.width()) * size_t(film.height()), 1), 1);
+    std::printf(
+        "control (%s): %.1f %% of blocks pass (%zu / %zu), max |Z| %.2f (z_crit %.2f); whole image "
+        "Z %+.2f "
+        "%+.2f %+.2f (z_crit %.2f)\n",
+        what, 100 * r.blocks.pass_fraction(), r.blocks.passed, r.blocks.tested, r.blocks.max_abs_z,
+        r.blocks.z_crit, r.whole.z[0], r.whole.z[1], r.whole.z[2], r.whole.z_crit);
     return r;
 }
 
 TEST(ConsistencyImage, NegativeControlLightThreePercentBrightFails) {
-    const Outcome r = control([](test::LoadedScene& s) {
-        for (QuadLightDesc& q : s.desc.quad_lights) q.radiance = q.radiance * 1.03f;
-    }, "light x1.03");
+    const Outcome r = control(
+        [](test::LoadedScene& s) {
+            for (QuadLightDesc& q : s.desc.quad_lights) q.radiance = q.radiance * 1.03f;
+        },
+        "light x1.03");
     EXPECT_FALSE(r.passes());
 }
 
 TEST(ConsistencyImage, NegativeControlOneBounceShortFails) {
     // max_depth 4 instead of 5 drops the 5-bounce paths (a few percent of the image).
-    const Outcome r = control([](test::LoadedScene& s) { s.settings.max_depth = 4; }, "max_depth 4 instead of 5");
+    const Outcome r =
+        control([](test::LoadedScene& s) { s.settings.max_depth = 4; }, "max_depth 4 instead of 5");
     EXPECT_FALSE(r.passes());
 }
 

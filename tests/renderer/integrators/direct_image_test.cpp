@@ -48,7 +48,9 @@ struct Comparison {
     test::ZTestResult blocks;  ///< per 8 x 8 block
     test::ZTestResult whole;   ///< the whole image's mean, per channel
     double seconds = 0;
-    bool passes() const { return blocks.pass_fraction() >= kRequiredPassFraction && whole.passed == whole.tested; }
+    bool passes() const {
+        return blocks.pass_fraction() >= kRequiredPassFraction && whole.passed == whole.tested;
+    }
 };
 
 /// Compares references/hw2/<name>.png with `realisations` renders of <name>.test by mist's
@@ -92,11 +94,12 @@ Comparison compare_with_reference(const std::string& name, int realisations,
                            test::block_average(ref_est, std::max(ref.width, ref.height)));
     c.seconds = test::seconds_since(start);
     std::printf("%s whole image: %s\n", name.c_str(), c.whole.summary().c_str());
-    std::printf("%s (%d realisations, %dx%d blocks, %.1f s): %s\n", name.c_str(), realisations, kBlock, kBlock,
-                c.seconds, c.blocks.summary().c_str());
+    std::printf("%s (%d realisations, %dx%d blocks, %.1f s): %s\n", name.c_str(), realisations,
+                kBlock, kBlock, c.seconds, c.blocks.summary().c_str());
     if (!c.passes() && !modify)
-        std::printf("images written to %s\n",
-                    test::write_comparison("direct_" + name, mist_blocks, ref_blocks, c.blocks).c_str());
+        std::printf(
+            "images written to %s\n",
+            test::write_comparison("direct_" + name, mist_blocks, ref_blocks, c.blocks).c_str());
     return c;
 }
 

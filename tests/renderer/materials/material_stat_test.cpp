@@ -20,9 +20,15 @@ struct MaterialCase {
     float theta_o_deg = 0;
 };
 
-Material lambert(Rgb kd) { return Material::make_lambert(kd); }
-Material phong(Rgb kd, Rgb ks, float shininess) { return Material::make_phong(kd, ks, shininess); }
-Material ggx(Rgb kd, Rgb ks, float alpha) { return Material::make_ggx(kd, ks, alpha); }
+Material lambert(Rgb kd) {
+    return Material::make_lambert(kd);
+}
+Material phong(Rgb kd, Rgb ks, float shininess) {
+    return Material::make_phong(kd, ks, shininess);
+}
+Material ggx(Rgb kd, Rgb ks, float alpha) {
+    return Material::make_ggx(kd, ks, alpha);
+}
 Rgb grey(float v) {
     return {v, v, v};
 }

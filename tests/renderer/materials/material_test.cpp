@@ -18,9 +18,15 @@ namespace {
 
 constexpr float kOneMinus = 0x1.fffffep-1f;  // largest float below 1, a value next_float returns
 
-Material lambert(Rgb kd) { return Material::make_lambert(kd); }
-Material phong(Rgb kd, Rgb ks, float s) { return Material::make_phong(kd, ks, s); }
-Material ggx(Rgb kd, Rgb ks, float alpha) { return Material::make_ggx(kd, ks, alpha); }
+Material lambert(Rgb kd) {
+    return Material::make_lambert(kd);
+}
+Material phong(Rgb kd, Rgb ks, float s) {
+    return Material::make_phong(kd, ks, s);
+}
+Material ggx(Rgb kd, Rgb ks, float alpha) {
+    return Material::make_ggx(kd, ks, alpha);
+}
 Rgb grey(float v) {
     return {v, v, v};
 }
