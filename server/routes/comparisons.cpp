@@ -77,16 +77,7 @@ void register_comparison_routes(HttpServer& s) {
                 [&s](const httplib::Request& req, httplib::Response& res) {
                     const std::optional<JobRecord> job = find_comparison(s, req);
                     if (!job) return send_not_found(res, "comparison");
-                    switch (s.jobs().remove(job->id)) {
-                        case JobService::Outcome::NotFound:
-                            return send_not_found(res, "comparison");
-                        case JobService::Outcome::Conflict:
-                            return send_error(res, 409, "conflict",
-                                              "the comparison has not finished; cancel it first");
-                        case JobService::Outcome::Ok:
-                            res.status = 204;
-                            return;
-                    }
+                    delete_finished(s, job->id, res, "comparison");
                 });
 }
 

@@ -221,16 +221,7 @@ void register_job_routes(HttpServer& s) {
     http.Delete(R"(/v1/jobs/(\d+))", [&s](const httplib::Request& req, httplib::Response& res) {
         const auto id = job_id(req);
         if (!find_job(s, id, kKindRender)) return not_found(res, "job");
-        switch (s.jobs().remove(*id)) {
-            case JobService::Outcome::NotFound:
-                return not_found(res, "job");
-            case JobService::Outcome::Conflict:
-                return send_error(res, 409, "conflict",
-                                  "the job has not finished; cancel it first");
-            case JobService::Outcome::Ok:
-                res.status = 204;
-                return;
-        }
+        delete_finished(s, *id, res, "job");
     });
 }
 

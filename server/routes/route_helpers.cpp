@@ -55,4 +55,17 @@ std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, cons
     return job;
 }
 
+void delete_finished(HttpServer& s, int64_t id, httplib::Response& res, const std::string& noun) {
+    switch (s.jobs().remove(id)) {
+        case JobService::Outcome::NotFound:
+            return send_not_found(res, noun);
+        case JobService::Outcome::Conflict:
+            return send_error(res, 409, "conflict",
+                              "the " + noun + " has not finished; cancel it first");
+        case JobService::Outcome::Ok:
+            res.status = 204;
+            return;
+    }
+}
+
 }  // namespace mist::server

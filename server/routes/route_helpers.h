@@ -23,5 +23,8 @@ std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Re
 void serve_file(const std::filesystem::path& path, const std::string& type, httplib::Response& res);
 /// The record `id` when it is of `kind`: a comparison is not a job under /v1/jobs, and the reverse.
 std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, const char* kind);
+/// DELETE of a finished record and its files: 204, 404, or 409 while it has not finished.
+/// `noun` ("job", "comparison") names it in the messages.
+void delete_finished(HttpServer& s, int64_t id, httplib::Response& res, const std::string& noun);
 
 }  // namespace mist::server
