@@ -1,15 +1,18 @@
 // Strategy presets and the comparison run: one Embree build, the reference, then each strategy
-// under the same budget and seed, with a convergence checkpoint at every power-of-two spp.
+// under the same budget and seed, with a convergence checkpoint at every power-of-two spp, and
+// (with a checkpoint folder) stage checkpoints that let an interrupted comparison resume.
 #include "api/comparison.h"
 
 #include <tbb/task_arena.h>
 
 #include <algorithm>
+#include <chrono>
 #include <cmath>
 #include <limits>
 #include <set>
 #include <stdexcept>
 
+#include "api/comparison_checkpoint.h"
 #include "api/comparison_reference.h"
 #include "api/diagnostics.h"
 #include "renderer/scene/scene.h"
@@ -150,6 +153,62 @@ ComparisonResult run_comparison(const ComparisonRequest& req,
         if (progress) progress({stage, stages, name, spp, seconds});
     };
 
+    // Checkpoints (comparison_checkpoint.h): a stage resumes from its files, and is saved at
+    // most every checkpoint_interval_s, when it ends, and when it is canceled. Passes are
+    // merged whole, so the film is a valid checkpoint even after a cancel.
+    const bool checkpoints = !req.checkpoint_dir.empty();
+    auto last_save = std::chrono::steady_clock::now();
+    auto resume = [&](const std::string& name) {
+        if (checkpoints) {
+            if (auto c = load_stage_checkpoint(req.checkpoint_dir, stage, name, result.width,
+                                               result.height)) {
+                if (c->state.render.spp_done > 0) ++result.resumed_stages;
+                return std::move(*c);
+            }
+        }
+        StageCheckpoint c;
+        c.state.name = name;
+        c.film = Film(result.width, result.height, false);
+        return c;
+    };
+    auto save = [&](const StageState& state, const Film& film, bool now) {
+        if (!checkpoints) return;
+        const auto t = std::chrono::steady_clock::now();
+        if (!now &&
+            std::chrono::duration<double>(t - last_save).count() < req.checkpoint_interval_s)
+            return;
+        save_stage_checkpoint(req.checkpoint_dir, stage, state, film);
+        last_save = t;
+    };
+    // One render_progressive call on stage `c`, its numbers added to c.state; checkpoints are
+    // taken between passes.
+    auto render_segment = [&](StageCheckpoint& c, const RenderSettings& settings,
+                              RenderBudget budget) {
+        StageState& st = c.state;
+        budget.first_spp = st.render.spp_done;
+        budget.whole_passes = checkpoints;
+        const RenderResult before = st.render;
+        const RenderResult r =
+            render_progressive(*scene, settings, c.film, budget, control,
+                               [&](uint32_t done, const RenderResult& so_far) {
+                                   report(st.name, done, before.seconds + so_far.seconds);
+                                   StageState partial = st;
+                                   partial.render.spp_done = done;
+                                   partial.render.seconds += so_far.seconds;
+                                   partial.render.stats.add(so_far.stats, result.width);
+                                   save(partial, c.film, false);
+                               });
+        st.render.stats.add(r.stats, result.width);
+        st.render.spp_done = r.spp_done;
+        st.render.seconds += r.seconds;
+        st.render.active_pixels = r.active_pixels;
+        st.render.converged = r.converged;
+        result.samples_rendered += r.stats.samples;
+        result.rays_rendered += r.stats.rays;
+        if (r.stats.canceled) save(st, c.film, true);
+        return r;
+    };
+
     ReferenceResult& ref = result.reference;
     ref.kind = req.reference.kind;
     if (req.reference.kind == ReferenceSpec::Kind::File) {
@@ -164,18 +223,20 @@ ComparisonResult run_comparison(const ComparisonRequest& req,
         // A seed of its own: with the strategies' seed, the reference's first samples would be
         // those of the same-settings strategy, correlating the two and breaking the Z-test.
         ref.settings.seed = req.base.seed ^ 0x5eed5eed5eed5eedull;
-        ref.film = Film(result.width, result.height, false);
-        const RenderResult r =
-            render_progressive(*scene, ref.settings, ref.film, RenderBudget{req.reference.spp, 0},
-                               control, [&](uint32_t done, const RenderResult& so_far) {
-                                   report("reference", done, so_far.seconds);
-                               });
-        ref.spp = r.spp_done;
-        ref.seconds = r.seconds;
-        if (r.stats.canceled) {
-            result.canceled = true;
-            return result;
+        StageCheckpoint c = resume("reference");
+        if (!c.state.complete) {
+            report("reference", c.state.render.spp_done, c.state.render.seconds);
+            if (render_segment(c, ref.settings, RenderBudget{req.reference.spp, 0})
+                    .stats.canceled) {
+                result.canceled = true;
+                return result;
+            }
+            c.state.complete = true;
+            save(c.state, c.film, true);
         }
+        ref.spp = c.state.render.spp_done;
+        ref.seconds = c.state.render.seconds;
+        ref.film = std::move(c.film);
         ++stage;
     }
     const Film* reference = ref.present() ? &ref.film : nullptr;
@@ -184,40 +245,39 @@ ComparisonResult run_comparison(const ComparisonRequest& req,
         StrategyResult sr;
         sr.strategy = req.strategies[i];
         sr.settings = settings[i];
-        sr.film = Film(result.width, result.height, false);
+        StageCheckpoint c = resume(sr.strategy.name);
+        StageState& st = c.state;
         // Rendered in segments that end at 1, 2, 4, ... spp, each resuming the sample sequence
         // where the last stopped (RenderBudget::first_spp), so the film is the one a single
         // render would give, and a convergence checkpoint is taken after each segment (outside
         // the timed part). Under a time budget spp doubling is, roughly, time doubling.
         const bool timed = req.budget.seconds > 0;
-        uint32_t next = 1;
-        while (true) {
+        if (!st.complete) report(st.name, st.render.spp_done, st.render.seconds);
+        while (!st.complete) {
             RenderBudget budget;
-            budget.first_spp = sr.render.spp_done;
-            budget.spp = timed ? next : std::min(next, req.budget.spp);
-            budget.seconds = timed ? req.budget.seconds - sr.render.seconds : 0;
+            budget.spp = timed ? st.next_spp : std::min(st.next_spp, req.budget.spp);
+            budget.seconds = timed ? req.budget.seconds - st.render.seconds : 0;
             if (timed && budget.seconds <= 0) break;
-            const double before = sr.render.seconds;
-            const RenderResult r =
-                render_progressive(*scene, sr.settings, sr.film, budget, control,
-                                   [&](uint32_t done, const RenderResult& so_far) {
-                                       report(sr.strategy.name, done, before + so_far.seconds);
-                                   });
-            sr.render.stats.add(r.stats, result.width);
-            sr.render.spp_done = r.spp_done;
-            sr.render.seconds += r.seconds;
-            if (r.stats.canceled) break;
-            const ErrorMetrics m = error_metrics(sr.film, reference);
-            sr.convergence.push_back({sr.render.spp_done, sr.render.seconds, m.mse, m.relmse});
-            if (!timed && sr.render.spp_done >= req.budget.spp) break;
+            const RenderResult r = render_segment(c, sr.settings, budget);
+            if (r.stats.canceled) {
+                result.canceled = true;
+                return result;
+            }
+            const ErrorMetrics m = error_metrics(c.film, reference);
+            st.convergence.push_back({st.render.spp_done, st.render.seconds, m.mse, m.relmse});
+            if (!timed && st.render.spp_done >= req.budget.spp) break;
             if (r.converged) break;  // adaptive sampling: every pixel reached its target
-            if (timed && sr.render.spp_done < budget.spp) break;  // the time ran out
-            next = next >= (1u << 30) ? next : next * 2;
+            if (timed && st.render.spp_done < budget.spp) break;  // the time ran out
+            st.next_spp = st.next_spp >= (1u << 30) ? st.next_spp : st.next_spp * 2;
+            save(st, c.film, false);
         }
-        if (sr.render.stats.canceled) {
-            result.canceled = true;
-            return result;
+        if (!st.complete) {
+            st.complete = true;
+            save(st, c.film, true);
         }
+        sr.film = std::move(c.film);
+        sr.render = st.render;
+        sr.convergence = st.convergence;
         sr.metrics = error_metrics(sr.film, reference);
         if (reference) sr.consistency = consistency_check(sr.film, *reference);
         // Zero error (the reference itself, or a black scene) has unbounded efficiency; the

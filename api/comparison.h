@@ -76,6 +76,10 @@ struct ComparisonRequest {
     ComparisonBudget budget;
     ReferenceSpec reference;
     int threads = 0;  ///< > 0: run in an arena of this many threads; 0: the caller's arena
+    /// Not empty: stage checkpoints are kept there (api/comparison_checkpoint.h), and a run on
+    /// the same request and folder resumes from them. The folder must belong to this request.
+    std::filesystem::path checkpoint_dir;
+    double checkpoint_interval_s = 10;  ///< at most this long between a stage's checkpoints
 };
 
 struct ComparisonProgress {
@@ -165,6 +169,9 @@ struct ComparisonResult {
     int width = 0, height = 0, threads = 0;
     float gamma = 2.2f;
     bool canceled = false;
+    int resumed_stages = 0;  ///< stages that went on from a checkpoint with samples in it
+    /// Camera samples and rays traced by this run (a resumed stage's earlier ones excluded).
+    uint64_t samples_rendered = 0, rays_rendered = 0;
     std::string error_estimate() const { return reference.present() ? "reference" : "variance"; }
 };
 

@@ -55,6 +55,11 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
         }
         const PassStats pass = render_pass(scene, settings, *target_film, result.spp_done, n,
                                            control, adaptive ? &active : nullptr);
+        // A canceled pass merged whole is dropped, and its samples are not counted.
+        if (pass.canceled && budget.whole_passes) {
+            result.stats.canceled = true;
+            break;
+        }
         result.stats.add(pass, film.width());
         if (pass.canceled) break;
         if (budget.whole_passes) film.merge(scratch);

@@ -447,10 +447,11 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         if (req.reference_job > 0) creq.reference.file = job_dir(req.reference_job) / "image.exr";
         creq.threads = m_config.render_threads > 0 ? m_config.render_threads
                                                    : tbb::this_task_arena::max_concurrency();
-        // No checkpoints: an interrupted comparison runs again from the start.
+        // Stage checkpoints: an interrupted comparison goes on from its completed passes.
         const std::filesystem::path dir = job_dir(job.id);
+        creq.checkpoint_dir = dir / "checkpoints";
         std::error_code ec;
-        std::filesystem::remove_all(dir, ec);
+        const auto drop_checkpoints = [&] { std::filesystem::remove_all(creq.checkpoint_dir, ec); };
 
         const std::vector<int64_t> units = comparison_stage_units(req);
         const bool timed = req.budget.seconds > 0;
@@ -476,24 +477,30 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
                 }
             },
             &live->control);
-        for (const StrategyResult& s : result.strategies) {
-            m_metrics.samples += s.render.stats.samples;
-            m_metrics.rays += s.render.stats.rays;
-        }
+        m_metrics.samples += result.samples_rendered;
+        m_metrics.rays += result.rays_rendered;
+        if (result.resumed_stages > 0)
+            spdlog::info("job {}: comparison resumed {} stage(s) from checkpoints", job.id,
+                         result.resumed_stages);
         job.spp_done = live->spp_done;
-        if (live->user_canceled)
+        if (live->user_canceled) {
+            drop_checkpoints();
             return finish(job, JobStatus::Canceled, "canceled", "canceled while running");
+        }
         if (timed_out) {
+            drop_checkpoints();
             return finish(job, JobStatus::Failed, "time_limit",
                           "the job time limit is " + std::to_string(int(limit_s)) + " s");
         }
-        if (result.canceled) {  // server shutdown: it runs again, from the start, after the restart
+        if (result.canceled) {  // server shutdown: checkpointed; it goes on after the restart
             job.status = JobStatus::Queued;
             m_store->update(job);
-            spdlog::info("job {}: comparison interrupted by shutdown; stays queued", job.id);
+            spdlog::info("job {}: comparison interrupted by shutdown; checkpointed, stays queued",
+                         job.id);
             return;
         }
         write_comparison_outputs(dir, result);
+        drop_checkpoints();
         job.stats = comparison_report_json(result);
         job.spp_done = job.spp_total;
         finish(job, JobStatus::Succeeded, "", "");

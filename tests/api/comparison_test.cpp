@@ -9,9 +9,11 @@
 #include <fstream>
 #include <sstream>
 
+#include "api/comparison_checkpoint.h"
 #include "api/comparison_font.h"
 #include "api/comparison_reference.h"
 #include "api/diagnostics.h"
+#include "renderer/film/film_file.h"
 #include "renderer/film/image_io.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/small_scenes.h"
@@ -336,6 +338,90 @@ TEST(Comparison, UploadedReferenceOfTheWrongSizeIsAnInputError) {
     write_image(p, Film(3, 3, false), 2.2f);
     EXPECT_THROW(read_reference_exr(p, 16, 12), InputError);
     EXPECT_THROW(read_reference_exr(test::output_dir() / "missing.exr", 16, 12), InputError);
+}
+
+// A comparison interrupted twice (in the reference, then in the second strategy) and run again
+// on its checkpoint folder goes on from its completed passes: the same films (to the float
+// rounding of merging passes, the bound of FilmFile.ResumedRenderMatchesAnUninterruptedOne),
+// the same sample counts and convergence series, and fewer samples rendered by the last run.
+TEST(ComparisonCheckpoints, AnInterruptedComparisonResumesWhereItStopped) {
+    ComparisonRequest req = tiny_request();
+    req.budget.spp = 8;
+    const ComparisonResult whole = run_comparison(req);
+
+    req.checkpoint_dir = test::output_dir() / "comparison_checkpoints";
+    fs::remove_all(req.checkpoint_dir);
+    req.checkpoint_interval_s = 0;  // after every pass
+    auto interrupted = [&](int stage, uint32_t spp) {
+        RenderControl control;
+        const ComparisonResult r = run_comparison(
+            req,
+            [&](const ComparisonProgress& p) {
+                if (p.stage == stage && p.spp_done >= spp) control.cancel = true;
+            },
+            &control);
+        EXPECT_TRUE(r.canceled);
+        return r;
+    };
+    EXPECT_EQ(interrupted(0, 3).resumed_stages, 0);
+    EXPECT_EQ(interrupted(2, 2).resumed_stages, 1);  // the reference, partly done
+    const ComparisonResult resumed = run_comparison(req);
+    ASSERT_FALSE(resumed.canceled);
+    EXPECT_EQ(resumed.resumed_stages, 3);  // reference and uniform complete, cosine partly done
+
+    EXPECT_EQ(resumed.reference.spp, whole.reference.spp);
+    ASSERT_EQ(resumed.strategies.size(), whole.strategies.size());
+    uint64_t whole_samples = 0;
+    for (size_t i = 0; i < whole.strategies.size(); ++i) {
+        const StrategyResult &a = whole.strategies[i], &b = resumed.strategies[i];
+        SCOPED_TRACE(a.strategy.name);
+        EXPECT_EQ(b.render.spp_done, a.render.spp_done);
+        EXPECT_EQ(b.render.stats.samples, a.render.stats.samples);
+        ASSERT_EQ(b.convergence.size(), a.convergence.size());
+        for (size_t k = 0; k < a.convergence.size(); ++k)
+            EXPECT_EQ(b.convergence[k].spp, a.convergence[k].spp);
+        double max_rel = 0;
+        for (int y = 0; y < a.film.height(); ++y)
+            for (int x = 0; x < a.film.width(); ++x) {
+                ASSERT_EQ(b.film.pixel(x, y).count, a.film.pixel(x, y).count);
+                for (int c = 0; c < 3; ++c) {
+                    const double u = a.film.pixel(x, y).mean[c], v = b.film.pixel(x, y).mean[c];
+                    max_rel = std::max(max_rel, std::abs(u - v) / std::max(std::abs(u), 1e-6));
+                }
+            }
+        EXPECT_LT(max_rel, 1e-5);
+        EXPECT_NEAR(b.metrics.relmse, a.metrics.relmse, 1e-4 * a.metrics.relmse);
+        whole_samples += a.render.stats.samples;
+    }
+    EXPECT_LT(resumed.samples_rendered, whole_samples);
+    EXPECT_GT(resumed.samples_rendered, 0u);
+}
+
+TEST(ComparisonCheckpoints, ForeignOrTornStagesAreRenderedAgain) {
+    const fs::path dir = test::output_dir() / "comparison_stage_files";
+    fs::remove_all(dir);
+    Film film(4, 3, false);
+    film.pixel(1, 1).add(Rgb{1, 2, 3});
+    StageState st;
+    st.name = "mis";
+    st.render.spp_done = 1;
+    st.convergence = {{1, 0.5, 0.1, 0.2}};
+    save_stage_checkpoint(dir, 1, st, film);
+    const auto back = load_stage_checkpoint(dir, 1, "mis", 4, 3);
+    ASSERT_TRUE(back);
+    EXPECT_EQ(back->state.render.spp_done, 1u);
+    ASSERT_EQ(back->state.convergence.size(), 1u);
+    EXPECT_EQ(back->state.convergence[0].relmse, 0.2);
+    EXPECT_EQ(back->film.pixel(1, 1).mean[2], 3.0f);
+
+    EXPECT_FALSE(load_stage_checkpoint(dir, 1, "nee", 4, 3));  // another strategy's stage
+    EXPECT_FALSE(load_stage_checkpoint(dir, 1, "mis", 5, 3));  // another film size
+    EXPECT_FALSE(load_stage_checkpoint(dir, 0, "mis", 4, 3));  // no files
+    // A crash between the film and the JSON write: they disagree on the spp.
+    save_film(dir / "stage-1.film", film, 2);
+    EXPECT_FALSE(load_stage_checkpoint(dir, 1, "mis", 4, 3));
+    std::ofstream(dir / "stage-1.json") << "{\"name\": \"mis\", \"spp";
+    EXPECT_FALSE(load_stage_checkpoint(dir, 1, "mis", 4, 3));
 }
 
 TEST(ComparisonFont, GlyphsAndUnknownCharacters) {

@@ -284,6 +284,37 @@ TEST(ServerComparisons, CancelWhileRunning) {
     EXPECT_EQ(server.get("/v1/comparisons/" + std::to_string(id)).status, 404);
 }
 
+// A shutdown checkpoints a running comparison: after the restart it goes on from there (the
+// reference and the strategy's completed passes are not rendered again), and its checkpoint
+// files are gone once it has succeeded.
+TEST(ServerComparisons, ResumesFromItsCheckpointsAfterAShutdown) {
+    const fs::path dir = fresh_test_dir();
+    MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
+    server.start();
+    const int spp = spp_for_seconds(1.0, measure_samples_per_second(server));
+    json body = long_comparison(spp);
+    body["reference"] = {{"spp", spp}};
+    const int64_t id = submit_comparison(server, body);
+    // Progress counts the reference's spp first: beyond them, the strategy is rendering.
+    wait_comparison(
+        server, id, [&](const json& j) { return j["progress"]["done"].get<int64_t>() > spp; }, 30);
+    EXPECT_EQ(server.terminate(), 0);
+    const fs::path checkpoints = dir / "data" / "jobs" / std::to_string(id) / "checkpoints";
+    EXPECT_TRUE(fs::exists(checkpoints / "stage-0.json"));
+    EXPECT_TRUE(fs::exists(checkpoints / "stage-1.json"));
+
+    server.start();
+    const json done = wait_comparison_finished(server, id, 60);
+    EXPECT_EQ(done["status"], "succeeded") << done.dump();
+    EXPECT_EQ(done["attempts"], 2);
+    EXPECT_EQ(done["strategies"][0]["spp"], spp);
+    EXPECT_NE(server.log_tail(100000).find("comparison resumed 2 stage(s) from checkpoints"),
+              std::string::npos)
+        << server.log_tail();
+    EXPECT_FALSE(fs::exists(checkpoints));
+    EXPECT_EQ(server.get("/v1/comparisons/" + std::to_string(id) + "/report.json").status, 200);
+}
+
 TEST(ServerComparisons, FinishesAfterKill9AndRestart) {
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
