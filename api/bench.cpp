@@ -15,6 +15,7 @@
 #include "api/bench_levers.h"
 #include "api/diagnostics.h"
 #include "api/scene_loader.h"
+#include "renderer/render.h"
 #include "renderer/scene/raw_throughput.h"
 #include "renderer/scene/scene.h"
 
@@ -54,6 +55,19 @@ std::string utc_now() {
     char buf[32];
     std::strftime(buf, sizeof buf, "%Y-%m-%dT%H:%M:%SZ", &tm);
     return buf;
+}
+
+/// One pass of the strategy's own rays, recorded on a spread-out subset of tiles so that about
+/// kReplayPaths paths are kept (a few tens of MB of rays), then traced again (ray_log.h).
+RayReplayResult replay_strategy_rays(const Scene& scene, const RenderSettings& settings,
+                                     double min_seconds) {
+    constexpr uint64_t kReplayPaths = 1u << 16;
+    const uint64_t pixels = uint64_t(scene.camera.width) * uint64_t(scene.camera.height);
+    const uint32_t spp = uint32_t(std::clamp<uint64_t>(kReplayPaths / pixels, 1, 16));
+    PassRayLogs logs;
+    logs.tile_stride = int(std::max<uint64_t>(1, pixels * spp / kReplayPaths));
+    record_pass_rays(scene, settings, 0, spp, logs);
+    return replay_rays(scene, logs, min_seconds);
 }
 
 BenchScene bench_scene(const BenchRequest& req, const std::filesystem::path& file) {
@@ -118,6 +132,13 @@ BenchScene bench_scene(const BenchRequest& req, const std::filesystem::path& fil
         b.raw_ratio = out.raw_embree_mrays_per_second > 0
                           ? b.mrays_per_second / out.raw_embree_mrays_per_second
                           : 0;
+        const RayReplayResult replay = replay_strategy_rays(*scene, s.settings, req.raw_seconds);
+        b.replay_rays = replay.rays;
+        b.replay_shadow_share =
+            replay.rays ? double(replay.occlusion_rays) / double(replay.rays) : 0;
+        b.replay_mrays_per_second = replay.mrays_per_second();
+        b.replay_ratio =
+            b.replay_mrays_per_second > 0 ? b.mrays_per_second / b.replay_mrays_per_second : 0;
         if (s.consistency) b.consistency_share = s.consistency->share();
         b.biased = s.consistency && s.consistency->biased();
         out.strategies.push_back(std::move(b));
@@ -228,6 +249,10 @@ nlohmann::json bench_results_json(const BenchResult& r) {
                                   {"efficiency", b.efficiency},
                                   {"efficiency_ratio", b.efficiency_ratio},
                                   {"raw_ratio", b.raw_ratio},
+                                  {"replay_rays", b.replay_rays},
+                                  {"replay_shadow_share", b.replay_shadow_share},
+                                  {"replay_mrays_per_second", b.replay_mrays_per_second},
+                                  {"replay_ratio", b.replay_ratio},
                                   {"consistency_share", b.consistency_share},
                                   {"biased", b.biased}});
         scenes.push_back(
@@ -281,22 +306,26 @@ nlohmann::json levers_json(const BenchLevers& l) {
 std::string bench_table(const BenchResult& r) {
     std::string out;
     char line[256];
-    std::snprintf(line, sizeof line, "%-16s %-12s %6s %8s %11s %8s %10s %11s %11s %6s\n", "scene",
-                  "strategy", "spp", "seconds", "Msamples/s", "Mrays/s", "relMSE", "efficiency",
-                  "raw Mrays/s", "/raw");
+    std::snprintf(line, sizeof line, "%-16s %-12s %6s %8s %11s %8s %10s %11s %11s %6s %8s %7s\n",
+                  "scene", "strategy", "spp", "seconds", "Msamples/s", "Mrays/s", "relMSE",
+                  "efficiency", "raw Mrays/s", "/raw", "replay", "/replay");
     out += line;
     size_t runs = 0, biased = 0;
     for (const BenchScene& s : r.scenes)
         for (const BenchStrategy& b : s.strategies) {
-            std::snprintf(line, sizeof line,
-                          "%-16s %-12s %6u %8.3f %11.3f %8.3f %10.4g %11.4g %11.2f %6.2f\n",
-                          s.name.c_str(), b.name.c_str(), b.spp, b.seconds, b.msamples_per_second,
-                          b.mrays_per_second, b.relmse, b.efficiency, s.raw_embree_mrays_per_second,
-                          b.raw_ratio);
+            std::snprintf(
+                line, sizeof line,
+                "%-16s %-12s %6u %8.3f %11.3f %8.3f %10.4g %11.4g %11.2f %6.2f %8.2f %7.2f\n",
+                s.name.c_str(), b.name.c_str(), b.spp, b.seconds, b.msamples_per_second,
+                b.mrays_per_second, b.relmse, b.efficiency, s.raw_embree_mrays_per_second,
+                b.raw_ratio, b.replay_mrays_per_second, b.replay_ratio);
             out += line;
             ++runs;
             biased += b.biased;
         }
+    out +=
+        "(raw: camera + one cosine bounce ray through rtcIntersect1; replay: the strategy's own "
+        "rays, shadow rays included, traced again with nothing else; /: mist's Mrays/s over it)\n";
     if (biased > 0) {
         std::snprintf(line, sizeof line,
                       "note: the consistency check flags %zu of %zu runs as biased "

@@ -10,6 +10,11 @@
 //                         rays use rtcOccluded1) / seconds / 1e6
 //   raw_embree_mrays_per_second = camera + cosine bounce rays through rtcIntersect1 alone
 //   raw_ratio           = mrays_per_second / raw_embree_mrays_per_second
+//   replay_mrays_per_second = the strategy's own rays (recorded from one pass of it, on a
+//                         spread-out subset of its tiles; ray_log.h) traced again with
+//                         rtcIntersect1 / rtcOccluded1 and nothing else
+//   replay_ratio        = mrays_per_second / replay_mrays_per_second: the renderer's share of
+//                         the hardware limit on exactly its ray distribution (issue 6's target)
 //   relmse, efficiency, efficiency_ratio: as in api/comparison.h (efficiency_ratio is to the
 //                         best strategy on the same scene; efficiency is not comparable across
 //                         scenes)
@@ -49,8 +54,11 @@ struct BenchStrategy {
     uint64_t samples = 0, rays = 0;
     double msamples_per_second = 0, mrays_per_second = 0;
     double relmse = 0, efficiency = 0, efficiency_ratio = 0, raw_ratio = 0;
-    double consistency_share = 1;  ///< share of pixels passing the Z-test against the reference
-    bool biased = false;           ///< failed the consistency check against the reference
+    double replay_mrays_per_second = 0, replay_ratio = 0;
+    uint64_t replay_rays = 0;        ///< rays recorded (one replay pass)
+    double replay_shadow_share = 0;  ///< of them, rtcOccluded1 rays
+    double consistency_share = 1;    ///< share of pixels passing the Z-test against the reference
+    bool biased = false;             ///< failed the consistency check against the reference
 };
 
 struct BenchScene {

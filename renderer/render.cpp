@@ -32,9 +32,11 @@ inline bool classify_sample(Rgb x, InvalidSampleCounts& invalid) {
 
 template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
 PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& film, int x0,
-                      int y0, uint32_t first_sample, uint32_t sample_count, const uint8_t* active) {
+                      int y0, uint32_t first_sample, uint32_t sample_count, const uint8_t* active,
+                      RayLog* log) {
     PassStats stats;
     TraceCounters counters;
+    counters.log = log;
     const IntegratorContext ctx{scene, settings, counters};
     const int x1 = std::min(x0 + kTileSize, film.width()),
               y1 = std::min(y0 + kTileSize, film.height());
@@ -75,9 +77,11 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
 template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
 PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film& film,
                        uint32_t first_sample, uint32_t sample_count, RenderControl* control,
-                       const uint8_t* active) {
+                       const uint8_t* active, PassRayLogs* logs) {
     const int tiles_x = (film.width() + kTileSize - 1) / kTileSize;
     const int tiles_y = (film.height() + kTileSize - 1) / kTileSize;
+    const int stride = logs ? std::max(logs->tile_stride, 1) : 1;
+    if (logs) logs->tiles.assign(size_t((tiles_x * tiles_y + stride - 1) / stride), RayLog{});
     PassStats total;
     std::mutex total_mutex;
     tbb::parallel_for(
@@ -89,10 +93,12 @@ PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film&
                     local.canceled = true;
                     break;
                 }
-                local.add(
-                    render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
-                                    (t / tiles_x) * kTileSize, first_sample, sample_count, active),
-                    film.width());
+                if (logs && t % stride != 0) continue;  // recording: only the logged tiles
+                RayLog* log = logs ? &logs->tiles[size_t(t / stride)] : nullptr;
+                local.add(render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
+                                          (t / tiles_x) * kTileSize, first_sample, sample_count,
+                                          active, log),
+                          film.width());
                 if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
             }
             std::lock_guard lock(total_mutex);  // once per task, not per sample
@@ -113,13 +119,14 @@ struct TileArgs {
     uint32_t first_sample, sample_count;
     RenderControl* control;
     const uint8_t* active;
+    PassRayLogs* logs;
 };
 
 template <NeeMode kNee, bool kDelta, bool kEmissive, class Bsdf>
 PassStats render_fixed(const TileArgs& a) {
     using Config = PathConfigFixed<kNee, kDelta, kEmissive, Bsdf>;
     return render_tiles<path_tracer_li_fixed<Config>>(a.scene, a.settings, a.film, a.first_sample,
-                                                      a.sample_count, a.control, a.active);
+                                                      a.sample_count, a.control, a.active, a.logs);
 }
 
 template <NeeMode kNee, bool kDelta, bool kEmissive>
@@ -143,30 +150,40 @@ PassStats render_path_specialized(const TileArgs& a) {
     return {};
 }
 
+/// One pass with the kernel the settings and the scene's features choose.
+PassStats run_pass(const TileArgs& a) {
+    switch (a.settings.integrator) {
+        case IntegratorKind::Raytracer:
+            return render_tiles<raytracer_li>(a.scene, a.settings, a.film, a.first_sample,
+                                              a.sample_count, a.control, a.active, a.logs);
+        case IntegratorKind::AnalyticDirect:
+            return render_tiles<analytic_direct_li>(a.scene, a.settings, a.film, a.first_sample,
+                                                    a.sample_count, a.control, a.active, a.logs);
+        case IntegratorKind::Direct:
+            return render_tiles<direct_li>(a.scene, a.settings, a.film, a.first_sample,
+                                           a.sample_count, a.control, a.active, a.logs);
+        case IntegratorKind::PathTracer:
+            if (a.settings.kernel == KernelChoice::Specialized) return render_path_specialized(a);
+            return render_tiles<path_tracer_li>(a.scene, a.settings, a.film, a.first_sample,
+                                                a.sample_count, a.control, a.active, a.logs);
+    }
+    return {};
+}
+
 }  // namespace
 
 PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
                       uint32_t first_sample, uint32_t sample_count, RenderControl* control,
                       const std::vector<uint8_t>* active_pixels) {
     const uint8_t* active = active_pixels ? active_pixels->data() : nullptr;
-    switch (settings.integrator) {
-        case IntegratorKind::Raytracer:
-            return render_tiles<raytracer_li>(scene, settings, film, first_sample, sample_count,
-                                              control, active);
-        case IntegratorKind::AnalyticDirect:
-            return render_tiles<analytic_direct_li>(scene, settings, film, first_sample,
-                                                    sample_count, control, active);
-        case IntegratorKind::Direct:
-            return render_tiles<direct_li>(scene, settings, film, first_sample, sample_count,
-                                           control, active);
-        case IntegratorKind::PathTracer:
-            if (settings.kernel == KernelChoice::Specialized)
-                return render_path_specialized(
-                    {scene, settings, film, first_sample, sample_count, control, active});
-            return render_tiles<path_tracer_li>(scene, settings, film, first_sample, sample_count,
-                                                control, active);
-    }
-    return {};
+    return run_pass({scene, settings, film, first_sample, sample_count, control, active, nullptr});
+}
+
+PassStats record_pass_rays(const Scene& scene, const RenderSettings& settings,
+                           uint32_t first_sample, uint32_t sample_count, PassRayLogs& logs) {
+    Film scratch(scene.camera.width, scene.camera.height, false);
+    return run_pass(
+        {scene, settings, scratch, first_sample, sample_count, nullptr, nullptr, &logs});
 }
 
 }  // namespace mist

@@ -62,4 +62,9 @@ PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& 
                       RenderControl* control = nullptr,
                       const std::vector<uint8_t>* active = nullptr);
 
+/// One pass of samples [first_sample, first_sample + sample_count) into a scratch film, with
+/// every ray of the tiles that `logs.tile_stride` picks recorded into `logs` (ray_log.h).
+PassStats record_pass_rays(const Scene& scene, const RenderSettings& settings,
+                           uint32_t first_sample, uint32_t sample_count, PassRayLogs& logs);
+
 }  // namespace mist

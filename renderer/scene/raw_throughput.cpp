@@ -11,6 +11,7 @@
 #include "renderer/math/frame.h"
 #include "renderer/sampling/rng.h"
 #include "renderer/sampling/warp.h"
+#include "renderer/util/fp_env.h"
 
 namespace mist {
 namespace {
@@ -97,6 +98,56 @@ RawThroughputResult measure_raw_throughput(const Scene& scene,
     } while (out.camera_seconds + out.bounce_seconds < settings.min_seconds &&
              out.passes < (1u << 20));
     // `hits` is the same every pass; reading it keeps the traces observable.
+    if (hits == ~uint64_t(0)) out.passes = 0;
+    return out;
+}
+
+RayReplayResult replay_rays(const Scene& scene, const PassRayLogs& logs, double min_seconds) {
+    RayReplayResult out;
+    out.rays = logs.ray_count();
+    for (const RayLog& t : logs.tiles)
+        for (LoggedRayKind k : t.kinds) out.occlusion_rays += k == LoggedRayKind::Occlusion;
+    if (out.rays == 0) return out;
+    const RTCScene rtc = scene.rtc_scene();
+    uint64_t hits = 0;
+    do {
+        std::atomic<uint64_t> pass_hits{0};
+        const auto t0 = Clock::now();
+        tbb::parallel_for(tbb::blocked_range<size_t>(0, logs.tiles.size(), 1),
+                          [&](const tbb::blocked_range<size_t>& r) {
+                              FtzDazScope ftz;
+                              uint64_t local = 0;
+                              for (size_t t = r.begin(); t != r.end(); ++t) {
+                                  const RayLog& log = logs.tiles[t];
+                                  for (size_t i = 0; i < log.rays.size(); ++i) {
+                                      RTCIntersectContext context;
+                                      rtcInitIntersectContext(&context);
+                                      if (log.kinds[i] == LoggedRayKind::Occlusion) {
+                                          context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+                                          RTCRay ray = log.rays[i];
+                                          rtcOccluded1(rtc, &context, &ray);
+                                          local += ray.tfar < 0;
+                                      } else {
+                                          context.flags =
+                                              log.kinds[i] == LoggedRayKind::ClosestCoherent
+                                                  ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                                  : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+                                          RTCRayHit rh;
+                                          rh.ray = log.rays[i];
+                                          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                                          rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                                          rtcIntersect1(rtc, &context, &rh);
+                                          local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+                                      }
+                                  }
+                              }
+                              pass_hits += local;
+                          });
+        out.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
+        hits += pass_hits.load();
+        ++out.passes;
+    } while (out.seconds < min_seconds && out.passes < (1u << 20));
+    // The hit count is the same every pass; reading it keeps the traces observable.
     if (hits == ~uint64_t(0)) out.passes = 0;
     return out;
 }

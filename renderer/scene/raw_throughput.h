@@ -9,6 +9,7 @@
 // over TBB threads of the calling arena until `min_seconds` of tracing are spent.
 #include <cstdint>
 
+#include "renderer/scene/ray_log.h"
 #include "renderer/scene/scene.h"
 
 namespace mist {
@@ -41,5 +42,22 @@ struct RawThroughputResult {
 
 RawThroughputResult measure_raw_throughput(const Scene& scene,
                                            const RawThroughputSettings& settings);
+
+/// A render's own rays traced again (ray_log.h): the same rays in the same order per tile, each
+/// with the call the render made, and nothing else. The renderer's rays/s over this figure is
+/// its overhead on exactly its ray distribution (shadow rays included).
+struct RayReplayResult {
+    uint64_t rays = 0;  ///< in one pass
+    uint64_t occlusion_rays = 0;
+    uint32_t passes = 0;
+    double seconds = 0;  ///< over all passes
+    double mrays_per_second() const {
+        return seconds > 0 ? 1e-6 * double(rays) * passes / seconds : 0;
+    }
+};
+
+/// Traces `logs` in passes over TBB threads of the calling arena (one task per tile, FTZ/DAZ on
+/// as in render threads) until `min_seconds` of tracing are spent.
+RayReplayResult replay_rays(const Scene& scene, const PassRayLogs& logs, double min_seconds);
 
 }  // namespace mist

@@ -35,6 +35,9 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
     rh.ray = to_rtc(ray);
     rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
     rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    if (counters.log) [[unlikely]]
+        counters.log->add(rh.ray,
+                          coherent ? LoggedRayKind::ClosestCoherent : LoggedRayKind::Closest);
     rtcIntersect1(m_rtc, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 
@@ -89,6 +92,8 @@ bool Scene::occluded(const Ray& ray, TraceCounters& counters) const {
     rtcInitIntersectContext(&context);
     context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
     RTCRay r = to_rtc(ray);
+    if (counters.log) [[unlikely]]
+        counters.log->add(r, LoggedRayKind::Occlusion);
     rtcOccluded1(m_rtc, &context, &r);
     return r.tfar < 0;
 }

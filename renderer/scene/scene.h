@@ -13,6 +13,7 @@
 #include "renderer/materials/material.h"
 #include "renderer/scene/camera.h"
 #include "renderer/scene/ray.h"
+#include "renderer/scene/ray_log.h"
 #include "renderer/scene/scene_desc.h"
 #include "renderer/scene/surface_hit.h"
 
@@ -56,6 +57,7 @@ struct SceneFeatures {
 /// Counters a render thread accumulates; merged per tile.
 struct TraceCounters {
     uint64_t rays = 0;
+    RayLog* log = nullptr;  ///< not null: every ray traced is appended (mist bench's replay)
 };
 
 class Scene {

@@ -59,9 +59,12 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     EXPECT_EQ(s["strategies"][1]["name"], "mis");
     for (const nlohmann::json& st : s["strategies"]) {
         for (const char* k : {"name", "spp", "seconds", "msamples_per_second", "mrays_per_second",
-                              "relmse", "efficiency", "efficiency_ratio", "raw_ratio"})
+                              "relmse", "efficiency", "efficiency_ratio", "raw_ratio",
+                              "replay_mrays_per_second", "replay_ratio", "replay_shadow_share"})
             EXPECT_TRUE(st.contains(k)) << k;
         EXPECT_EQ(st["spp"], 2);
+        EXPECT_GT(st["replay_rays"].get<uint64_t>(), 0u);
+        EXPECT_GT(st["replay_mrays_per_second"].get<double>(), 0);
         EXPECT_GE(st["relmse"].get<double>(), 0);
         EXPECT_GT(st["mrays_per_second"].get<double>(), 0);
     }
