@@ -22,7 +22,7 @@ struct Light {
     bool is_delta() const { return type != LightType::Quad; }
 
     /// \param u used by area lights only.
-    LightSample sample(Vec3f p, Vec2f u) const {
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u) const {
         switch (type) {
             case LightType::Quad:
                 return quad.sample(p, u);

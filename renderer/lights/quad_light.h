@@ -12,6 +12,7 @@
 
 #include "renderer/lights/light_sample.h"
 #include "renderer/math/float_error.h"
+#include "renderer/util/force_inline.h"
 
 namespace mist {
 
@@ -21,13 +22,25 @@ struct QuadLight {
     float area = 0;
     Rgb radiance;
     /// How far along `normal` the traced quad lies in front of this one (a light flush with a
-    /// wall, renderer/scene/scene_build.cpp); shadow rays must end short of it.
+    /// wall, renderer/scene/scene_build.cpp); shadow rays must end short of it. Set it with
+    /// set_trace_offset(), which keeps sample_error in step.
     float trace_offset = 0;
+    /// The error bound of every sampled point: the rounding of the point (3 operations) and of
+    /// the traced triangles' corners (1), plus the trace offset. A per-light constant.
+    Vec3f sample_error;
 
     static QuadLight make(Vec3f a, Vec3f ab, Vec3f ac, Rgb radiance) {
         const Vec3f c = cross(ab, ac);
         const float len = length(c);
-        return {a, ab, ac, -c / len, len, radiance};
+        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}};
+        q.set_trace_offset(0);
+        return q;
+    }
+
+    void set_trace_offset(float offset) {
+        trace_offset = offset;
+        sample_error = gamma_bound(4) * (abs(corner) + abs(edge_ab) + abs(edge_ac)) +
+                       abs(normal) * trace_offset;
     }
 
     /// Le leaving the light's surface along `w` (w points away from the light).
@@ -43,12 +56,10 @@ struct QuadLight {
     }
 
     /// \param u uniform point in [0,1)^2 (possibly stratified by the caller).
-    LightSample sample(Vec3f p, Vec2f u) const {
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u) const {
         LightSample s;
         s.position = corner + edge_ab * u.x + edge_ac * u.y;
-        // Rounding of the point (3 operations) and of the traced triangles' corners (1).
-        s.position_error = gamma_bound(4) * (abs(corner) + abs(edge_ab) + abs(edge_ac)) +
-                           abs(normal) * trace_offset;
+        s.position_error = sample_error;
         const Vec3f d = s.position - p;
         const float dist2 = dot(d, d);
         if (!(dist2 > 0)) return {};

@@ -7,6 +7,8 @@
 #include <cstdint>
 #include <limits>
 
+#include "renderer/util/force_inline.h"
+
 #include "renderer/math/vec.h"
 
 namespace mist {
@@ -21,7 +23,7 @@ constexpr float gamma_bound(int n) {
 
 /// The next float above `v` (identity for +inf and NaN; -0 and +0 both step to the smallest
 /// positive subnormal).
-inline float next_float_up(float v) {
+MIST_FORCE_INLINE float next_float_up(float v) {
     if (std::isinf(v) && v > 0) return v;
     if (v == -0.0f) v = 0.0f;
     uint32_t bits = std::bit_cast<uint32_t>(v);
@@ -30,7 +32,7 @@ inline float next_float_up(float v) {
 }
 
 /// The next float below `v`.
-inline float next_float_down(float v) {
+MIST_FORCE_INLINE float next_float_down(float v) {
     if (std::isinf(v) && v < 0) return v;
     if (v == 0.0f) v = -0.0f;
     uint32_t bits = std::bit_cast<uint32_t>(v);

@@ -10,6 +10,7 @@
 #include "renderer/math/float_error.h"
 #include "renderer/math/vec.h"
 #include "renderer/util/check.h"
+#include "renderer/util/force_inline.h"
 
 namespace mist {
 
@@ -20,12 +21,12 @@ struct Ray {
     float tfar = std::numeric_limits<float>::infinity();
 };
 
-inline bool is_valid_ray(const Ray& r) {
+MIST_FORCE_INLINE bool is_valid_ray(const Ray& r) {
     return is_finite(r.origin) && is_finite(r.direction) && dot(r.direction, r.direction) > 0 &&
            r.tnear >= 0 && !(r.tfar < r.tnear);
 }
 
-inline RTCRay to_rtc(const Ray& r) {
+MIST_FORCE_INLINE RTCRay to_rtc(const Ray& r) {
     MIST_DCHECK(is_valid_ray(r));
     RTCRay ray;
     ray.org_x = r.origin.x, ray.org_y = r.origin.y, ray.org_z = r.origin.z;
@@ -54,7 +55,8 @@ inline constexpr float kSpawnErrorMargin = 16.0f;
 /// the primitive, so the offset is the same fraction of the scene at any scale (the fixed
 /// 1/65536 of Waechter & Binder near the origin leaked light through the corners of a box 2e-4
 /// wide). `margin` other than the default is for tests.
-inline Vec3f offset_ray_origin(Vec3f p, Vec3f p_error, Vec3f n, float margin = kSpawnErrorMargin) {
+MIST_FORCE_INLINE Vec3f offset_ray_origin(Vec3f p, Vec3f p_error, Vec3f n,
+                                          float margin = kSpawnErrorMargin) {
     const float d = margin * dot(abs(n), p_error);
     const Vec3f offset = n * d;
     Vec3f out = p + offset;
@@ -69,7 +71,7 @@ inline Vec3f offset_ray_origin(Vec3f p, Vec3f p_error, Vec3f n, float margin = k
 }
 
 /// Ray leaving a surface point (error bound `p_error`, geometric normal `ng`) in direction `w`.
-inline Ray spawn_ray(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f w) {
+MIST_FORCE_INLINE Ray spawn_ray(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f w) {
     const Vec3f n = dot(w, ng) >= 0 ? ng : -ng;
     return {offset_ray_origin(p, p_error, n), w, 0.0f, std::numeric_limits<float>::infinity()};
 }
@@ -80,8 +82,8 @@ inline constexpr float kShadowEpsilon = 1e-4f;
 
 /// Shadow ray between two surface points, both ends offset off their surfaces (towards each
 /// other) by their error bounds, so neither end's own surface occludes it.
-inline Ray spawn_shadow_ray(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f target, Vec3f target_error,
-                            Vec3f target_ng) {
+MIST_FORCE_INLINE Ray spawn_shadow_ray(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f target,
+                                       Vec3f target_error, Vec3f target_ng) {
     const Vec3f to = target - p;
     const Vec3f o = offset_ray_origin(p, p_error, dot(to, ng) >= 0 ? ng : -ng);
     const Vec3f t =
@@ -92,7 +94,8 @@ inline Ray spawn_shadow_ray(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f target, Vec3
 }
 
 /// Shadow ray towards a point light (`distance` finite) or along a direction (infinite).
-inline Ray spawn_shadow_ray_towards(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f wi, float distance) {
+MIST_FORCE_INLINE Ray spawn_shadow_ray_towards(Vec3f p, Vec3f p_error, Vec3f ng, Vec3f wi,
+                                               float distance) {
     const Vec3f o = offset_ray_origin(p, p_error, dot(wi, ng) >= 0 ? ng : -ng);
     const float tfar = distance < std::numeric_limits<float>::infinity()
                            ? distance * (1.0f - kShadowEpsilon)

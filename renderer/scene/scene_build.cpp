@@ -140,7 +140,7 @@ void add_quad_lights(Scene& scene, RTCDevice device, RTCScene rtc) {
         float extent = 0;
         for (const Vec3f& c : corners)
             for (int a = 0; a < 3; ++a) extent = std::max(extent, std::abs(c[a]));
-        if (flush[k]) scene.lights[k].quad.trace_offset = extent * kFlushNudge;
+        if (flush[k]) scene.lights[k].quad.set_trace_offset(extent * kFlushNudge);
         const Vec3f nudge = q.normal * q.trace_offset;
         for (int c = 0; c < 4; ++c)
             for (int a = 0; a < 3; ++a) v[12 * k + 3 * c + a] = corners[c][a] + nudge[a];
