@@ -9,9 +9,13 @@
  * Parameters: kd, ks (RGB; ks is F0), alpha = roughness used directly (clamped below at
  * kMinAlpha so D stays finite in float).
  * Sampling: the specular lobe with probability t = max(0.25, avg(ks) / (avg(kd) + avg(ks)))
- * (the floor keeps Fresnel highlights sampled when ks is small), a GGX half vector with
- * density D(h) (n.h), reflected about h; the Jacobian of the reflection is 1 / (4 h.wi).
- * pdf = (1 - t) cos(theta_i) / pi + t D(h) (n.h) / (4 h.wi).
+ * (the floor keeps Fresnel highlights sampled when ks is small), a GGX normal visible from wo
+ * (Heitz 2018; density D_wo(h) = G1(wo) (wo.h) D(h) / (n.wo)), reflected about h; the Jacobian
+ * of the reflection is 1 / (4 h.wo), so
+ * pdf = (1 - t) cos(theta_i) / pi + t G1(wo) D(h) / (4 n.wo).
+ * The specular lobe's sample weight is then F G1(wi) <= 1: sampling D(h) (n.h) instead (the
+ * course's rule, Walter 2007) has weights G (wo.h) / ((n.wo)(n.h)) that grow without bound at
+ * grazing wo, which is where a glossy floor seen by the camera is.
  *
  * Energy: the diffuse base is added to the Fresnel-weighted specular lobe without coupling (as
  * the course defines the model), so at grazing angles the albedo can exceed 1 even when
@@ -56,7 +60,8 @@ struct Ggx {
         if (len > 0) {
             const Vec3f h = sum / len;
             const float wi_h = std::max(0.0f, dot(wi, h));
-            const float schlick = std::pow(1.0f - wi_h, 5.0f);
+            const float m = 1.0f - wi_h, m2 = m * m;
+            const float schlick = m2 * m2 * m;  // (1 - wi.h)^5 without a powf call
             const Rgb fresnel = ks + (Rgb{1, 1, 1} - ks) * schlick;
             const float spec = g1(wi.z) * g1(wo.z) * ggx_d(h.z, alpha) / (4.0f * wi.z * wo.z);
             f += fresnel * spec;
@@ -70,9 +75,9 @@ struct Ggx {
         const Vec3f sum = wi + wo;
         const float len = length(sum);
         if (len > 0) {
+            // Both directions are above the surface, so wo.h = wi.h > 0 for their half vector.
             const Vec3f h = sum / len;
-            const float wi_h = dot(wi, h);
-            if (wi_h > 0) p += specular_probability * ggx_d(h.z, alpha) * h.z / (4.0f * wi_h);
+            p += specular_probability * g1(wo.z) * ggx_d(h.z, alpha) / (4.0f * wo.z);
         }
         return p;
     }
@@ -81,7 +86,7 @@ struct Ggx {
         if (wo.z <= 0) return {};
         Vec3f wi;
         if (u_lobe < specular_probability) {
-            const Vec3f h = sample_ggx_half_vector(u, alpha);
+            const Vec3f h = sample_ggx_visible_normal(wo, u, alpha);
             wi = reflect(wo, h);
         } else {
             wi = sample_cosine_hemisphere(u);

@@ -33,6 +33,7 @@ struct Phong {
 
     Rgb eval(Vec3f wo, Vec3f wi) const {
         if (wi.z <= 0 || wo.z <= 0) return {};
+        if (specular_probability == 0) return kd * kInvPi * wi.z;  // no lobe: skip the powf
         const float cos_r = std::max(0.0f, dot(mirror(wo), wi));
         const float spec = (shininess + 2.0f) * kInv2Pi * std::pow(cos_r, shininess);
         return (kd * kInvPi + ks * spec) * wi.z;
@@ -40,6 +41,7 @@ struct Phong {
 
     float pdf(Vec3f wo, Vec3f wi) const {
         if (wi.z <= 0 || wo.z <= 0) return 0.0f;
+        if (specular_probability == 0) return cosine_hemisphere_pdf(wi.z);
         const float cos_r = dot(mirror(wo), wi);
         return (1.0f - specular_probability) * cosine_hemisphere_pdf(wi.z) +
                specular_probability * power_cosine_pdf(cos_r, shininess);

@@ -74,6 +74,24 @@ inline Vec3f sample_ggx_half_vector(Vec2f u, float alpha) {
     return {r * std::cos(phi), r * std::sin(phi), z};
 }
 
+/// GGX normal visible from `wo` (wo.z > 0), Heitz 2018, "Sampling the GGX Distribution of
+/// Visible Normals" (JCGT 7(4)): stretch wo to the alpha = 1 configuration, sample the projected
+/// half disk it sees, lift to the hemisphere, unstretch. Density over normals
+/// D_wo(h) = G1(wo) max(0, wo.h) D(h) / wo.z, with G1 the Smith masking of ggx.h.
+inline Vec3f sample_ggx_visible_normal(Vec3f wo, Vec2f u, float alpha) {
+    const Vec3f vh = normalize(Vec3f{alpha * wo.x, alpha * wo.y, wo.z});
+    const float len2 = vh.x * vh.x + vh.y * vh.y;
+    const Vec3f t1 = len2 > 0 ? Vec3f{-vh.y, vh.x, 0} * (1.0f / std::sqrt(len2)) : Vec3f{1, 0, 0};
+    const Vec3f t2 = cross(vh, t1);
+    const float r = std::sqrt(u.x);
+    const float phi = 2.0f * kPi * u.y;
+    const float p1 = r * std::cos(phi);
+    const float s = 0.5f * (1.0f + vh.z);
+    const float p2 = (1.0f - s) * safe_sqrt(1.0f - p1 * p1) + s * r * std::sin(phi);
+    const Vec3f nh = t1 * p1 + t2 * p2 + vh * safe_sqrt(1.0f - p1 * p1 - p2 * p2);
+    return normalize(Vec3f{alpha * nh.x, alpha * nh.y, std::max(0.0f, nh.z)});
+}
+
 /// Uniform point on the unit square (identity warp), for area lights.
 inline Vec2f sample_unit_square(Vec2f u) {
     return u;

@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/materials/ggx.h"
 #include "tests/support/chi2.h"
 
 namespace mist {
@@ -53,6 +54,22 @@ std::vector<WarpCase> warp_cases() {
             {"GgxHalfVectorAlpha" + number_name(a),
              [a](Vec2f u, float) { return std::optional(sample_ggx_half_vector(u, a)); },
              [a](Vec3f h) { return ggx_d(h.z, a) * std::max(0.0f, h.z); }});
+    }
+    // Visible normals with density D_wo(h) = G1(wo) max(0, wo.h) D(h) / wo.z (Heitz 2018).
+    for (float a : {0.05f, 0.5f}) {
+        for (float theta_deg : {30.0f, 80.0f}) {
+            const float t = theta_deg * kPi / 180.0f;
+            const Vec3f wo{std::sin(t), 0, std::cos(t)};
+            const float g1 = Ggx::make({}, {1, 1, 1}, a).g1(wo.z);
+            cases.push_back(
+                {"GgxVisibleNormalAlpha" + number_name(a) + "Theta" + number_name(theta_deg),
+                 [a, wo](Vec2f u, float) {
+                     return std::optional(sample_ggx_visible_normal(wo, u, a));
+                 },
+                 [a, wo, g1](Vec3f h) {
+                     return g1 * std::max(0.0f, dot(wo, h)) * ggx_d(h.z, a) / wo.z;
+                 }});
+        }
     }
     return cases;
 }
