@@ -60,7 +60,19 @@ def run(cmd):
     return done, wall
 
 
-def render_mist(a, scene, out, seed, seconds=None, spp=None, settings=MIST_SETTINGS):
+def mist_settings(overrides):
+    """MIST_SETTINGS with each KEY=VALUE of `overrides` replacing (or adding) its key."""
+    settings = dict(s.split("=", 1) for s in MIST_SETTINGS)
+    for o in overrides:
+        if "=" not in o:
+            raise SystemExit(f"compare.py: --mist-set {o!r}: expected KEY=VALUE")
+        k, v = o.split("=", 1)
+        settings[k] = v
+    return [f"{k}={v}" for k, v in settings.items()]
+
+
+def render_mist(a, scene, out, seed, seconds=None, spp=None, settings=None):
+    settings = a.mist_settings if settings is None else settings
     stats_path = out[:-4] + ".json"
     cmd = [a.mist, "render", scene, "-o", out, "--threads", str(a.threads), "--seed", str(seed),
            "--stats", stats_path]
@@ -224,12 +236,15 @@ def main(argv=None):
     p.add_argument("--block", type=int, default=16, help="tile size of the scale check")
     p.add_argument("--bounce-offset", type=int, default=0,
                    help="diagnostic: add this to Cycles' max bounces (a wrong mapping)")
+    p.add_argument("--mist-set", action="append", default=[], metavar="KEY=VALUE",
+                   help="override one of mist's settings (repeatable), e.g. sampler=sobol")
     p.add_argument("--mist", default="build/mist")
     p.add_argument("--blender", default="blender")
     p.add_argument("--sphere-subdivisions", type=int, default=6)
     p.add_argument("--work", default="build/cycles-compare")
     p.add_argument("-o", "--output", help="results JSON")
     a = p.parse_args(argv)
+    a.mist_settings = mist_settings(a.mist_set)
     if shutil.which(a.blender) is None:
         log(f"compare.py: '{a.blender}' is not on PATH; bench/cycles/install-blender installs "
             f"Debian's Blender 3.4")
@@ -246,7 +261,7 @@ def main(argv=None):
     if a.output:
         meta = {"seconds": a.seconds, "threads": a.threads, "reference_spp": a.reference_spp,
                 "repeats": a.repeats, "bounce_offset": a.bounce_offset,
-                "mist_settings": MIST_SETTINGS, "nproc": os.cpu_count(),
+                "mist_settings": a.mist_settings, "nproc": os.cpu_count(),
                 "loadavg_at_end": os.getloadavg(), "results": results}
         with open(a.output, "w") as f:
             json.dump(meta, f, indent=2)
