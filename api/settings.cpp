@@ -39,6 +39,8 @@ constexpr EnumName<KernelChoice> kKernels[] = {{"specialized", KernelChoice::Spe
                                                {"general", KernelChoice::General}};
 constexpr EnumName<LightSelection> kLightSelections[] = {{"uniform", LightSelection::Uniform},
                                                          {"power", LightSelection::Power}};
+constexpr EnumName<QuadLightSampling> kQuadLightSamplings[] = {
+    {"area", QuadLightSampling::Area}, {"solid_angle", QuadLightSampling::SolidAngle}};
 
 template <typename Enum, size_t N>
 const char* enum_name(const EnumName<Enum> (&table)[N], Enum v) {
@@ -177,6 +179,12 @@ const std::vector<KeyEntry>& key_table() {
         {"light_selection",
          [](RenderSettings& s, std::string_view v) {
              return parse_enum(kLightSelections, "light_selection", v, s.light_selection);
+         },
+         SettingKind::Choice},
+        {"quad_light_sampling",
+         [](RenderSettings& s, std::string_view v) {
+             return parse_enum(kQuadLightSamplings, "quad_light_sampling", v,
+                               s.quad_light_sampling);
          },
          SettingKind::Choice},
         {"gamma",
@@ -366,6 +374,7 @@ nlohmann::json settings_to_json(const RenderSettings& s) {
         {"mis_heuristic", enum_name(kHeuristics, s.mis_heuristic)},
         {"mis_power", json_float(s.mis_power)},
         {"light_selection", enum_name(kLightSelections, s.light_selection)},
+        {"quad_light_sampling", enum_name(kQuadLightSamplings, s.quad_light_sampling)},
         {"gamma", json_float(s.gamma)},
         {"seed", s.seed},
         {"sampler", enum_name(kSamplers, s.sampler)},

@@ -4,6 +4,8 @@
 // .test reader sets the course's defaults explicitly (see api/cse168_format.h).
 #include <cstdint>
 
+#include "renderer/lights/quad_light.h"
+
 namespace mist {
 
 enum class IntegratorKind : uint8_t { Raytracer, AnalyticDirect, Direct, PathTracer };
@@ -41,6 +43,7 @@ struct RenderSettings {
     MisHeuristic mis_heuristic = MisHeuristic::Power;
     float mis_power = 2.0f;
     LightSelection light_selection = LightSelection::Uniform;
+    QuadLightSampling quad_light_sampling = QuadLightSampling::Area;
     float gamma = 2.2f;
     uint64_t seed = 0;
     SamplerKind sampler = SamplerKind::Independent;

@@ -47,7 +47,7 @@ inline Rgb direct_light_all_lights(const IntegratorContext& ctx, const ShadingPo
         for (int k = 0; k < n; ++k) {
             Vec2f u = sampler.next_2d();
             if (ctx.settings.light_stratify) u = stratified_2d(k, n, u);
-            const LightSample ls = light.sample(sp.p, u);
+            const LightSample ls = light.sample(sp.p, u, ctx.settings.quad_light_sampling);
             light_sum += light_sample_contribution(ctx, sp, ls, ls.pdf, ls.pdf, false);
         }
         sum += light_sum / float(n);
@@ -72,7 +72,8 @@ inline Rgb direct_light_one_light(const IntegratorContext& ctx, const ShadingPoi
         if (ctx.settings.light_stratify) u = stratified_2d(k, n, u);
         const uint32_t l = chooser.sample(u_light);
         const float pmf = chooser.pmf(l);
-        const LightSample ls = ctx.scene.lights[l].sample(sp.p, u);
+        const LightSample ls =
+            ctx.scene.lights[l].sample(sp.p, u, ctx.settings.quad_light_sampling);
         const float pdf = pmf * ls.pdf;
         sum += light_sample_contribution<Bsdf>(ctx, sp, ls, pdf, float(n) * pdf, apply_mis);
     }

@@ -69,9 +69,10 @@ inline RadianceSample path_trace(const IntegratorContext& ctx, Ray ray, Sampler&
                 if (hit.light >= 0 && cfg.nee == NeeMode::On) {
                     w = 0.0f;
                 } else if (hit.light >= 0 && cfg.nee == NeeMode::Mis) {
-                    const float pdf_light =
-                        float(s.light_samples) * chooser.pmf(uint32_t(hit.light)) *
-                        scene.lights[uint32_t(hit.light)].quad.pdf_solid_angle(prev_p, hit.p);
+                    const float pdf_light = float(s.light_samples) *
+                                            chooser.pmf(uint32_t(hit.light)) *
+                                            scene.lights[uint32_t(hit.light)].quad.pdf_solid_angle(
+                                                prev_p, hit.p, s.quad_light_sampling);
                     w = mis_weight(s, prev_pdf, pdf_light);
                 }
                 const Rgb c = beta * le * w;

@@ -22,10 +22,11 @@ struct Light {
     bool is_delta() const { return type != LightType::Quad; }
 
     /// \param u used by area lights only.
-    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u) const {
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u,
+                                         QuadLightSampling mode = QuadLightSampling::Area) const {
         switch (type) {
             case LightType::Quad:
-                return quad.sample(p, u);
+                return quad.sample(p, u, mode);
             case LightType::Point:
                 return point.sample(p);
             case LightType::Directional:

@@ -6,15 +6,28 @@
  *
  * Sampling is uniform in area; the area density 1/A becomes a solid-angle density
  * pdf = d^2 / (|cos theta_l| A) at the reference point (pbrt-v4 eq. 4.9 change of measure;
- * Embree tutorials/common/lights/quad_light.cpp).
+ * Embree tutorials/common/lights/quad_light.cpp). With QuadLightSampling::SolidAngle a
+ * rectangular light is sampled uniformly in the solid angle it subtends instead
+ * (spherical_rectangle.h), pdf = 1 / solid angle, where that angle is between
+ * kMinSphericalSolidAngle and kMaxSphericalSolidAngle (pbrt-v4's limits: below, float
+ * precision of the construction; above, nearly a hemisphere); elsewhere, and for
+ * parallelograms that are not rectangles, by area. sample() and pdf_solid_angle() apply the
+ * same rule, so MIS sees the density that was sampled.
  */
 #include <cmath>
 
 #include "renderer/lights/light_sample.h"
+#include "renderer/lights/spherical_rectangle.h"
 #include "renderer/math/float_error.h"
 #include "renderer/util/force_inline.h"
 
 namespace mist {
+
+/// How a quad light is sampled for next-event estimation (the `quad_light_sampling` setting).
+enum class QuadLightSampling : uint8_t { Area, SolidAngle };
+
+inline constexpr float kMinSphericalSolidAngle = 3e-4f;
+inline constexpr float kMaxSphericalSolidAngle = 6.22f;
 
 struct QuadLight {
     Vec3f corner, edge_ab, edge_ac;
@@ -28,11 +41,14 @@ struct QuadLight {
     /// The error bound of every sampled point: the rounding of the point (3 operations) and of
     /// the traced triangles' corners (1), plus the trace offset. A per-light constant.
     Vec3f sample_error;
+    /// Edges orthogonal (to float precision): QuadLightSampling::SolidAngle applies.
+    bool rectangle = false;
 
     static QuadLight make(Vec3f a, Vec3f ab, Vec3f ac, Rgb radiance) {
         const Vec3f c = cross(ab, ac);
         const float len = length(c);
-        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}};
+        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}, false};
+        q.rectangle = std::abs(dot(ab, ac)) <= 1e-6f * length(ab) * length(ac);
         q.set_trace_offset(0);
         return q;
     }
@@ -46,18 +62,35 @@ struct QuadLight {
     /// Le leaving the light's surface along `w` (w points away from the light).
     Rgb emitted(Vec3f w) const { return dot(w, normal) > 0 ? radiance : Rgb{}; }
 
+    /// The spherical-rectangle set-up from `p` when `mode` samples solid angle there (see the
+    /// file comment), else solid_angle 0 (sample by area).
+    SphericalRectangle solid_angle_setup(Vec3f p, QuadLightSampling mode) const {
+        if (mode != QuadLightSampling::SolidAngle || !rectangle) return {};
+        SphericalRectangle r = spherical_rectangle(p, corner, edge_ab, edge_ac);
+        if (!(r.solid_angle >= kMinSphericalSolidAngle && r.solid_angle <= kMaxSphericalSolidAngle))
+            r.solid_angle = 0;
+        return r;
+    }
+
     /// Solid-angle density of sampling `y` on the light from `p`.
-    float pdf_solid_angle(Vec3f p, Vec3f y) const {
+    float pdf_solid_angle(Vec3f p, Vec3f y,
+                          QuadLightSampling mode = QuadLightSampling::Area) const {
         const Vec3f d = y - p;
         const float dist2 = dot(d, d);
         if (!(dist2 > 0)) return 0.0f;
         const float cos_l = -dot(d, normal) / std::sqrt(dist2);
-        return cos_l > 0 ? dist2 / (cos_l * area) : 0.0f;
+        if (!(cos_l > 0)) return 0.0f;
+        const SphericalRectangle r = solid_angle_setup(p, mode);
+        return r.solid_angle > 0 ? 1.0f / r.solid_angle : dist2 / (cos_l * area);
     }
 
     /// \param u uniform point in [0,1)^2 (possibly stratified by the caller).
-    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u) const {
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u,
+                                         QuadLightSampling mode = QuadLightSampling::Area) const {
         LightSample s;
+        const SphericalRectangle r = solid_angle_setup(p, mode);
+        if (r.solid_angle > 0) u = sample_spherical_rectangle(r, u);
+        // The point on the exact quad for both rules, so its error bound is the same.
         s.position = corner + edge_ab * u.x + edge_ac * u.y;
         s.position_error = sample_error;
         const Vec3f d = s.position - p;
@@ -69,7 +102,7 @@ struct QuadLight {
         if (!(cos_l > 0)) return {};
         s.normal = normal;
         s.radiance = radiance;
-        s.pdf = dist2 / (cos_l * area);
+        s.pdf = r.solid_angle > 0 ? 1.0f / r.solid_angle : dist2 / (cos_l * area);
         return s;
     }
 

@@ -125,6 +125,13 @@ const std::vector<KeyCase>& key_cases() {
           {"power", [](S s) { return s.light_selection == LightSelection::Power; }}},
          {"random"},
          "light_selection: expected one of uniform, power; got '"},
+        {"quad_light_sampling",
+         SettingKind::Choice,
+         {{"area", [](S s) { return s.quad_light_sampling == QuadLightSampling::Area; }},
+          {"solid_angle",
+           [](S s) { return s.quad_light_sampling == QuadLightSampling::SolidAngle; }}},
+         {"solid-angle", "sphere"},
+         "quad_light_sampling: expected one of area, solid_angle; got '"},
         {"gamma",
          SettingKind::Number,
          {{"2.2", [](S s) { return s.gamma == 2.2f; }},
@@ -278,6 +285,7 @@ TEST(Settings, SettingsToJsonListsEveryKey) {
     EXPECT_EQ(j["mis_heuristic"], "power");
     EXPECT_EQ(j["mis_power"].dump(), "2.0");
     EXPECT_EQ(j["light_selection"], "uniform");
+    EXPECT_EQ(j["quad_light_sampling"], "area");
     EXPECT_EQ(j["gamma"].dump(), "2.2");  // the shortest decimal, not 2.200000047683716
     EXPECT_EQ(j["seed"], 0);
     EXPECT_EQ(j["sampler"], "independent");
@@ -315,6 +323,7 @@ TEST(Settings, JsonRoundTrip) {
     s.mis_heuristic = MisHeuristic::Balance;
     s.mis_power = 1.3f;
     s.light_selection = LightSelection::Power;
+    s.quad_light_sampling = QuadLightSampling::SolidAngle;
     s.gamma = 1.9f;
     s.seed = 123456789012345ull;
     s.sampler = SamplerKind::Centered;

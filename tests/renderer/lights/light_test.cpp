@@ -40,28 +40,44 @@ TEST(QuadLight, MakeComputesNormalAndArea) {
 }
 
 TEST(QuadLight, SampleIsConsistent) {
-    for (const QuadLight& l : {overhead(), tilted()}) {
-        const Vec3f p = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac + 1.5f * l.normal +
-                        Vec3f{0.1f, -0.2f, 0.05f};
-        Pcg32 rng(1, 2);
-        for (int i = 0; i < 10'000; ++i) {
-            Vec2f u;
-            u.x = rng.next_float();
-            u.y = rng.next_float();
-            const LightSample s = l.sample(p, u);
-            ASSERT_TRUE(s.valid());
-            EXPECT_FALSE(s.is_delta);
-            EXPECT_NEAR(length(s.wi), 1.0f, 1e-5f);
-            EXPECT_NEAR(length(s.position - p), s.distance, 1e-5f * s.distance);
-            EXPECT_NEAR(length(p + s.wi * s.distance - s.position), 0.0f, 1e-5f);
-            EXPECT_NEAR(s.pdf, l.pdf_solid_angle(p, s.position), 1e-5f * s.pdf);
-            const std::optional<Vec3f> y = test::intersect_quad(l, p, s.wi);
-            ASSERT_TRUE(y.has_value());
-            EXPECT_NEAR(s.pdf, test::quad_direction_pdf(l, p, s.wi), 1e-3f * s.pdf);
-            EXPECT_TRUE(s.normal == l.normal);
-            EXPECT_TRUE(s.radiance == l.radiance);
+    for (const QuadLightSampling mode : {QuadLightSampling::Area, QuadLightSampling::SolidAngle})
+        for (const QuadLight& l : {overhead(), tilted()}) {
+            SCOPED_TRACE(mode == QuadLightSampling::Area ? "area" : "solid angle");
+            const Vec3f p = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac + 1.5f * l.normal +
+                            Vec3f{0.1f, -0.2f, 0.05f};
+            Pcg32 rng(1, 2);
+            for (int i = 0; i < 10'000; ++i) {
+                Vec2f u;
+                u.x = rng.next_float();
+                u.y = rng.next_float();
+                const LightSample s = l.sample(p, u, mode);
+                ASSERT_TRUE(s.valid());
+                EXPECT_FALSE(s.is_delta);
+                EXPECT_NEAR(length(s.wi), 1.0f, 1e-5f);
+                EXPECT_NEAR(length(s.position - p), s.distance, 1e-5f * s.distance);
+                EXPECT_NEAR(length(p + s.wi * s.distance - s.position), 0.0f, 1e-5f);
+                EXPECT_NEAR(s.pdf, l.pdf_solid_angle(p, s.position, mode), 1e-5f * s.pdf);
+                const std::optional<Vec3f> y = test::intersect_quad(l, p, s.wi);
+                ASSERT_TRUE(y.has_value());
+                EXPECT_NEAR(s.pdf, test::quad_direction_pdf(l, p, s.wi, mode), 1e-3f * s.pdf);
+                EXPECT_TRUE(s.normal == l.normal);
+                EXPECT_TRUE(s.radiance == l.radiance);
+            }
         }
+}
+
+// The solid angle of the spherical-rectangle set-up against the closed form for an a x b
+// rectangle seen from height h above its centre: 4 atan(a b / (2 h sqrt(4 h^2 + a^2 + b^2))).
+TEST(QuadLight, SphericalRectangleSolidAngleMatchesTheClosedForm) {
+    const QuadLight l = overhead();  // 1 x 1 at z = 1, centred on the z axis
+    for (float h : {0.05f, 0.5f, 2.0f, 20.0f}) {
+        const Vec3f p{0, 0, 1 - h};
+        const SphericalRectangle r = spherical_rectangle(p, l.corner, l.edge_ab, l.edge_ac);
+        const double exact = 4.0 * std::atan(1.0 / (2.0 * h * std::sqrt(4.0 * h * h + 2.0)));
+        EXPECT_NEAR(r.solid_angle, exact, 2e-5 * exact + 1e-6) << "h " << h;
     }
+    // In the light's plane: no solid angle (area sampling takes over).
+    EXPECT_EQ(spherical_rectangle({3, 0, 1}, l.corner, l.edge_ab, l.edge_ac).solid_angle, 0.0f);
 }
 
 TEST(QuadLight, SolidAnglePdfIntegratesToOne) {

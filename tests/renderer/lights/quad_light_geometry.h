@@ -38,9 +38,10 @@ inline std::optional<Vec3f> intersect_quad(const QuadLight& l, Vec3f p, Vec3f w)
 
 /// Solid-angle density of QuadLight::sample's directions from p: pdf_solid_angle at the point
 /// the direction sees, 0 where it sees no light.
-inline float quad_direction_pdf(const QuadLight& l, Vec3f p, Vec3f w) {
+inline float quad_direction_pdf(const QuadLight& l, Vec3f p, Vec3f w,
+                                QuadLightSampling mode = QuadLightSampling::Area) {
     const std::optional<Vec3f> y = intersect_quad(l, p, w);
-    return y ? l.pdf_solid_angle(p, *y) : 0.0f;
+    return y ? l.pdf_solid_angle(p, *y, mode) : 0.0f;
 }
 
 }  // namespace mist::test

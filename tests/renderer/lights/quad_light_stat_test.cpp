@@ -18,6 +18,7 @@ struct QuadCase {
     std::string name;
     QuadLight light;
     Vec3f p;
+    QuadLightSampling mode = QuadLightSampling::Area;
 };
 
 std::vector<QuadCase> quad_cases() {
@@ -27,7 +28,7 @@ std::vector<QuadCase> quad_cases() {
         QuadLight::make({1.0f, -0.4f, 0.1f}, {0.2f, 0.1f, 0.9f}, {0.1f, 0.8f, -0.1f}, {1, 1, 1});
     // Emits towards -y; spans the reference point's horizon.
     const QuadLight wall = QuadLight::make({-1, 1, -1.5f}, {0, 0, 2.5f}, {2, 0.3f, 0}, {1, 1, 1});
-    return {
+    std::vector<QuadCase> area = {
         {"OverheadSquare", overhead, {0.1f, -0.2f, 0}},
         {"OverheadSquareFar", overhead, {2.0f, 1.0f, -2.0f}},  // small, oblique
         {"LargeAndClose", large, {0.3f, 0.1f, 0}},             // most of the upper hemisphere
@@ -35,6 +36,22 @@ std::vector<QuadCase> quad_cases() {
         {"TiltedParallelogramGrazing", tilted, {1.3f, 0.2f, 0.6f}},
         {"WallAcrossTheHorizon", wall, {0.2f, -0.3f, 0.1f}},
     };
+    // The same under uniform solid-angle sampling (spherical_rectangle.h); the tilted
+    // parallelogram is not a rectangle and keeps area sampling. Then a point almost on the
+    // light (solid angle near 2 pi). Not here: lights of ~1e-3 sr or less, which the harness's
+    // bins cannot resolve (area sampling, the checked rule, fails there too: p 1.7e-46).
+    std::vector<QuadCase> all = area;
+    for (QuadCase c : area) {
+        c.name += "SolidAngle";
+        c.mode = QuadLightSampling::SolidAngle;
+        all.push_back(c);
+    }
+    all.push_back({"AlmostOnTheLightSolidAngle",
+                   overhead,
+                   {0.05f, 0.1f, 0.98f},
+                   QuadLightSampling::SolidAngle});
+
+    return all;
 }
 
 const std::vector<QuadCase>& cases() {
@@ -53,11 +70,11 @@ TEST_P(QuadLightChi2, SampledDirectionsMatchSolidAnglePdf) {
     o.num_tests = int(cases().size());
     const test::Chi2Result r = test::chi2_sphere_test(
         [&](Vec2f u, float) -> std::optional<Vec3f> {
-            const LightSample s = l.sample(c.p, u);
+            const LightSample s = l.sample(c.p, u, c.mode);
             if (!s.valid()) return std::nullopt;
             return s.wi;
         },
-        [&](Vec3f wi) { return test::quad_direction_pdf(l, c.p, wi); }, o);
+        [&](Vec3f wi) { return test::quad_direction_pdf(l, c.p, wi, c.mode); }, o);
     EXPECT_TRUE(r.passed) << r.message;
     EXPECT_EQ(r.failed_samples, 0);
     EXPECT_NEAR(r.pdf_integral, 1.0, 1e-3) << r.message;
