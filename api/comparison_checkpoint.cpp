@@ -1,7 +1,6 @@
 #include "api/comparison_checkpoint.h"
 
 #include <fstream>
-#include <sstream>
 #include <stdexcept>
 
 #include <nlohmann/json.hpp>
