@@ -18,6 +18,16 @@ namespace {
 
 using Clock = std::chrono::steady_clock;
 
+/// rtcIntersect1 of one ray, nothing else; true when it hits.
+bool closest_hit(RTCScene rtc, RTCIntersectContext& context, const RTCRay& ray) {
+    RTCRayHit rh;
+    rh.ray = ray;
+    rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    rtcIntersect1(rtc, &context, &rh);
+    return rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
+}
+
 /// Traces every ray once with rtcIntersect1; returns the wall seconds. The hit count is kept
 /// (and returned through `hits`) so that the loop cannot be optimised away.
 double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, uint64_t& hits) {
@@ -30,19 +40,35 @@ double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, u
                           context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                                    : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
                           uint64_t local = 0;
-                          for (size_t i = r.begin(); i != r.end(); ++i) {
-                              RTCRayHit rh;
-                              rh.ray = rays[i];
-                              rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                              rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                              rtcIntersect1(rtc, &context, &rh);
-                              local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                          }
+                          for (size_t i = r.begin(); i != r.end(); ++i)
+                              local += closest_hit(rtc, context, rays[i]);
                           total += local;
                       });
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
     hits += total.load();
     return s;
+}
+
+/// One tile's logged rays traced again in order, each with the call the render made (the
+/// coherence hint included); returns the hits.
+uint64_t replay_tile(RTCScene rtc, const RayLog& log) {
+    uint64_t hits = 0;
+    for (size_t i = 0; i < log.rays.size(); ++i) {
+        RTCIntersectContext context;
+        rtcInitIntersectContext(&context);
+        if (log.kinds[i] == LoggedRayKind::Occlusion) {
+            context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+            RTCRay ray = log.rays[i];
+            rtcOccluded1(rtc, &context, &ray);
+            hits += ray.tfar < 0;
+        } else {
+            context.flags = log.kinds[i] == LoggedRayKind::ClosestCoherent
+                                ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
+                                : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+            hits += closest_hit(rtc, context, log.rays[i]);
+        }
+    }
+    return hits;
 }
 
 }  // namespace
@@ -117,30 +143,8 @@ RayReplayResult replay_rays(const Scene& scene, const PassRayLogs& logs, double 
                           [&](const tbb::blocked_range<size_t>& r) {
                               FtzDazScope ftz;
                               uint64_t local = 0;
-                              for (size_t t = r.begin(); t != r.end(); ++t) {
-                                  const RayLog& log = logs.tiles[t];
-                                  for (size_t i = 0; i < log.rays.size(); ++i) {
-                                      RTCIntersectContext context;
-                                      rtcInitIntersectContext(&context);
-                                      if (log.kinds[i] == LoggedRayKind::Occlusion) {
-                                          context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-                                          RTCRay ray = log.rays[i];
-                                          rtcOccluded1(rtc, &context, &ray);
-                                          local += ray.tfar < 0;
-                                      } else {
-                                          context.flags =
-                                              log.kinds[i] == LoggedRayKind::ClosestCoherent
-                                                  ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
-                                                  : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
-                                          RTCRayHit rh;
-                                          rh.ray = log.rays[i];
-                                          rh.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                                          rh.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                                          rtcIntersect1(rtc, &context, &rh);
-                                          local += rh.hit.geomID != RTC_INVALID_GEOMETRY_ID;
-                                      }
-                                  }
-                              }
+                              for (size_t t = r.begin(); t != r.end(); ++t)
+                                  local += replay_tile(rtc, logs.tiles[t]);
                               pass_hits += local;
                           });
         out.seconds += std::chrono::duration<double>(Clock::now() - t0).count();
