@@ -298,7 +298,10 @@ nlohmann::json levers_json(const BenchLevers& l) {
                         {"rr_depth", l.rr_depth},
                         {"rr_seconds", l.rr_seconds},
                         {"rr_relmse", l.rr_relmse},
-                        {"rr_gain", l.rr_gain}};
+                        {"rr_gain", l.rr_gain},
+                        {"area_light_seconds", l.area_light_seconds},
+                        {"area_light_relmse", l.area_light_relmse},
+                        {"light_gain", l.light_gain}};
     if (l.sobol_relmse) j["sobol_relmse"] = *l.sobol_relmse, j["sobol_gain"] = *l.sobol_gain;
     return j;
 }
@@ -337,9 +340,9 @@ std::string bench_table(const BenchResult& r) {
     bool any_levers = false;
     for (const BenchScene& s : r.scenes) any_levers = any_levers || s.levers.has_value();
     if (!any_levers) return out;
-    std::snprintf(line, sizeof line, "\n%-16s %6s %11s %8s %10s %10s %10s %12s %8s\n",
+    std::snprintf(line, sizeof line, "\n%-16s %6s %11s %8s %10s %10s %10s %10s %12s %8s\n",
                   "levers (mis)", "spp", "specialized", "threads", "sobol", "adaptive", "late RR",
-                  "/raw (spec.)", "RSS MB");
+                  "near light", "/raw (spec.)", "RSS MB");
     out += line;
     for (const BenchScene& s : r.scenes) {
         if (!s.levers) continue;
@@ -350,15 +353,16 @@ std::string bench_table(const BenchResult& r) {
         for (const BenchStrategy& b : s.strategies)
             if (b.name == "mis") raw = b.raw_ratio;
         std::snprintf(line, sizeof line,
-                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %12.2f %8.0f\n", s.name.c_str(),
-                      l.spp, l.specialized_speedup, l.thread_scaling, sobol, l.adaptive_gain,
-                      l.rr_gain, raw, s.peak_rss_mb);
+                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %12.2f %8.0f\n",
+                      s.name.c_str(), l.spp, l.specialized_speedup, l.thread_scaling, sobol,
+                      l.adaptive_gain, l.rr_gain, l.light_gain, raw, s.peak_rss_mb);
         out += line;
     }
     out +=
         "(specialized: general kernel seconds / specialised; threads: 1 thread / all; sobol: "
         "relMSE independent / sobol at equal spp; adaptive: relMSE uniform / adaptive at equal "
-        "time; late RR: efficiency with rr_depth 3 / rr_depth 0 at equal spp)\n";
+        "time; late RR: efficiency with rr_depth 3 / rr_depth 0 at equal spp; near light: "
+        "efficiency with quad_light_sampling auto / area at equal spp)\n";
     return out;
 }
 

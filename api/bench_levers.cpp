@@ -96,6 +96,15 @@ BenchLevers measure_levers(const Scene& scene, const RenderSettings& mis, const 
     out.rr_relmse = relmse(r.film, reference);
     out.rr_gain = (out.independent_relmse * out.specialized_seconds) /
                   std::max(out.rr_relmse * out.rr_seconds, 1e-300);
+
+    // Against the `mis` preset's own rule: 1.0x when that rule is already `area`.
+    RenderSettings area_light = special;
+    area_light.quad_light_sampling = QuadLightSampling::Area;
+    const Run q = render(scene, area_light, budget);
+    out.area_light_seconds = q.result.seconds;
+    out.area_light_relmse = relmse(q.film, reference);
+    out.light_gain = (out.area_light_relmse * out.area_light_seconds) /
+                     std::max(out.independent_relmse * out.specialized_seconds, 1e-300);
     return out;
 }
 

@@ -12,6 +12,8 @@
 //   rr_gain             = efficiency (1 / (relMSE x seconds)) with Russian roulette from bounce
 //                         kRrDepthLever (rr_depth) over from the first bounce (the default), at
 //                         equal spp
+//   light_gain          = efficiency with quad_light_sampling `auto` (solid angle near a quad
+//                         light, the default) over `area` everywhere, at equal spp
 #include <cstdint>
 #include <optional>
 
@@ -32,6 +34,7 @@ struct BenchLevers {
     double adaptive_relmse = 0, adaptive_gain = 0, adaptive_mean_spp = 0;
     int rr_depth = 0;
     double rr_seconds = 0, rr_relmse = 0, rr_gain = 0;
+    double area_light_seconds = 0, area_light_relmse = 0, light_gain = 0;
 };
 
 /// The rr_depth the rr_gain lever compares with the default (pbrt-v4 waits 1 bounce, Mitsuba 3

@@ -40,7 +40,9 @@ constexpr EnumName<KernelChoice> kKernels[] = {{"specialized", KernelChoice::Spe
 constexpr EnumName<LightSelection> kLightSelections[] = {{"uniform", LightSelection::Uniform},
                                                          {"power", LightSelection::Power}};
 constexpr EnumName<QuadLightSampling> kQuadLightSamplings[] = {
-    {"area", QuadLightSampling::Area}, {"solid_angle", QuadLightSampling::SolidAngle}};
+    {"area", QuadLightSampling::Area},
+    {"solid_angle", QuadLightSampling::SolidAngle},
+    {"auto", QuadLightSampling::Auto}};
 
 template <typename Enum, size_t N>
 const char* enum_name(const EnumName<Enum> (&table)[N], Enum v) {

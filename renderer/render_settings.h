@@ -43,7 +43,7 @@ struct RenderSettings {
     MisHeuristic mis_heuristic = MisHeuristic::Power;
     float mis_power = 2.0f;
     LightSelection light_selection = LightSelection::Uniform;
-    QuadLightSampling quad_light_sampling = QuadLightSampling::Area;
+    QuadLightSampling quad_light_sampling = QuadLightSampling::Auto;
     float gamma = 2.2f;
     uint64_t seed = 0;
     SamplerKind sampler = SamplerKind::Independent;

@@ -11,9 +11,15 @@
  * (spherical_rectangle.h), pdf = 1 / solid angle, where that angle is between
  * kMinSphericalSolidAngle and kMaxSphericalSolidAngle (pbrt-v4's limits: below, float
  * precision of the construction; above, nearly a hemisphere); elsewhere, and for
- * parallelograms that are not rectangles, by area. sample() and pdf_solid_angle() apply the
- * same rule, so MIS sees the density that was sampled.
+ * parallelograms that are not rectangles, by area. QuadLightSampling::Auto pays for the
+ * solid-angle set-up only where it matters: at points on the emitting side within one longest
+ * edge L of the light's centre. Farther away the area density in solid angle, d^3 / (h A) at
+ * height h, varies by less than (1.5 L^2 / L^2)^1.5 ~ 1.8x over a square light seen from its
+ * axis, and area samples cost half as much (Cycles makes a similar near/far choice for its
+ * triangle lights, by distance to the plane against the longest edge).
+ * sample() and pdf_solid_angle() apply the same rule, so MIS sees the density that was sampled.
  */
+#include <algorithm>
 #include <cmath>
 
 #include "renderer/lights/light_sample.h"
@@ -24,7 +30,7 @@
 namespace mist {
 
 /// How a quad light is sampled for next-event estimation (the `quad_light_sampling` setting).
-enum class QuadLightSampling : uint8_t { Area, SolidAngle };
+enum class QuadLightSampling : uint8_t { Area, SolidAngle, Auto };
 
 inline constexpr float kMinSphericalSolidAngle = 3e-4f;
 inline constexpr float kMaxSphericalSolidAngle = 6.22f;
@@ -43,12 +49,18 @@ struct QuadLight {
     Vec3f sample_error;
     /// Edges orthogonal (to float precision): QuadLightSampling::SolidAngle applies.
     bool rectangle = false;
+    /// QuadLightSampling::Auto samples solid angle within sqrt(near_distance2) (the longest
+    /// edge) of the centre (file comment).
+    Vec3f centre;
+    float near_distance2 = 0;
 
     static QuadLight make(Vec3f a, Vec3f ab, Vec3f ac, Rgb radiance) {
         const Vec3f c = cross(ab, ac);
         const float len = length(c);
-        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}, false};
+        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}, false, {}, 0};
         q.rectangle = std::abs(dot(ab, ac)) <= 1e-6f * length(ab) * length(ac);
+        q.centre = a + 0.5f * (ab + ac);
+        q.near_distance2 = std::max(dot(ab, ab), dot(ac, ac));
         q.set_trace_offset(0);
         return q;
     }
@@ -65,7 +77,12 @@ struct QuadLight {
     /// The spherical-rectangle set-up from `p` when `mode` samples solid angle there (see the
     /// file comment), else solid_angle 0 (sample by area).
     SphericalRectangle solid_angle_setup(Vec3f p, QuadLightSampling mode) const {
-        if (mode != QuadLightSampling::SolidAngle || !rectangle) return {};
+        if (mode == QuadLightSampling::Area || !rectangle) return {};
+        if (mode == QuadLightSampling::Auto) {
+            const Vec3f from_centre = p - centre;
+            if (!(dot(p - corner, normal) > 0 && dot(from_centre, from_centre) < near_distance2))
+                return {};
+        }
         SphericalRectangle r = spherical_rectangle(p, corner, edge_ab, edge_ac);
         if (!(r.solid_angle >= kMinSphericalSolidAngle && r.solid_angle <= kMaxSphericalSolidAngle))
             r.solid_angle = 0;

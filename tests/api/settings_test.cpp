@@ -129,9 +129,10 @@ const std::vector<KeyCase>& key_cases() {
          SettingKind::Choice,
          {{"area", [](S s) { return s.quad_light_sampling == QuadLightSampling::Area; }},
           {"solid_angle",
-           [](S s) { return s.quad_light_sampling == QuadLightSampling::SolidAngle; }}},
+           [](S s) { return s.quad_light_sampling == QuadLightSampling::SolidAngle; }},
+          {"auto", [](S s) { return s.quad_light_sampling == QuadLightSampling::Auto; }}},
          {"solid-angle", "sphere"},
-         "quad_light_sampling: expected one of area, solid_angle; got '"},
+         "quad_light_sampling: expected one of area, solid_angle, auto; got '"},
         {"gamma",
          SettingKind::Number,
          {{"2.2", [](S s) { return s.gamma == 2.2f; }},
@@ -285,7 +286,7 @@ TEST(Settings, SettingsToJsonListsEveryKey) {
     EXPECT_EQ(j["mis_heuristic"], "power");
     EXPECT_EQ(j["mis_power"].dump(), "2.0");
     EXPECT_EQ(j["light_selection"], "uniform");
-    EXPECT_EQ(j["quad_light_sampling"], "area");
+    EXPECT_EQ(j["quad_light_sampling"], "auto");
     EXPECT_EQ(j["gamma"].dump(), "2.2");  // the shortest decimal, not 2.200000047683716
     EXPECT_EQ(j["seed"], 0);
     EXPECT_EQ(j["sampler"], "independent");

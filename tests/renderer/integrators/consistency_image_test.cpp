@@ -177,13 +177,15 @@ std::vector<Combination> every_combination(const test::LoadedScene& s) {
                   {"russian_roulette", "on"},
                   {"rr_depth", "3"}},
                  {}});
-    // Quad lights sampled uniformly in solid angle (spherical rectangles): alone, and with
-    // MIS, whose weights need the same density from pdf_solid_angle.
-    for (const char* nee : {"on", "mis"})
-        v.push_back({{{"importance_sampling", "brdf"},
-                      {"nee", nee},
-                      {"quad_light_sampling", "solid_angle"}},
-                     {}});
+    // Quad lights sampled uniformly in solid angle everywhere (spherical rectangles), and by
+    // area everywhere, against the default `auto` (solid angle near the light only): alone,
+    // and with MIS, whose weights need the same density from pdf_solid_angle.
+    for (const char* rule : {"solid_angle", "area"})
+        for (const char* nee : {"on", "mis"})
+            v.push_back({{{"importance_sampling", "brdf"},
+                          {"nee", nee},
+                          {"quad_light_sampling", rule}},
+                         {}});
     return v;
 }
 

@@ -40,9 +40,10 @@ TEST(QuadLight, MakeComputesNormalAndArea) {
 }
 
 TEST(QuadLight, SampleIsConsistent) {
-    for (const QuadLightSampling mode : {QuadLightSampling::Area, QuadLightSampling::SolidAngle})
+    for (const QuadLightSampling mode :
+         {QuadLightSampling::Area, QuadLightSampling::SolidAngle, QuadLightSampling::Auto})
         for (const QuadLight& l : {overhead(), tilted()}) {
-            SCOPED_TRACE(mode == QuadLightSampling::Area ? "area" : "solid angle");
+            SCOPED_TRACE(int(mode));
             const Vec3f p = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac + 1.5f * l.normal +
                             Vec3f{0.1f, -0.2f, 0.05f};
             Pcg32 rng(1, 2);
@@ -134,6 +135,28 @@ TEST(QuadLight, PointInItsPlaneSeesNoSolidAngle) {
     for (Vec2f u : {Vec2f{0.5f, 0.5f}, Vec2f{0, 0}, Vec2f{kOneMinus, 0.3f}})
         EXPECT_FALSE(l.sample(in_plane, u).valid());
     EXPECT_EQ(l.pdf_solid_angle(in_plane, {0, 0, 1}), 0.0f);
+}
+
+TEST(QuadLight, AutoSamplesSolidAngleWithinOneLongestEdgeOfTheCentre) {
+    // A 1 x 0.5 light: the longest edge is 1.
+    const QuadLight l = QuadLight::make({-0.5f, -0.25f, 1}, {1, 0, 0}, {0, 0.5f, 0}, {1, 1, 1});
+    const auto solid_angle_at = [&](Vec3f p) {
+        return l.solid_angle_setup(p, QuadLightSampling::Auto).solid_angle > 0;
+    };
+    EXPECT_TRUE(solid_angle_at({0, 0, 0.05f}));        // just below the centre
+    EXPECT_TRUE(solid_angle_at({0.6f, 0.5f, 0.5f}));   // 0.93 from the centre
+    EXPECT_FALSE(solid_angle_at({0, 0, -0.01f}));      // 1.01 below the centre
+    EXPECT_FALSE(solid_angle_at({0.8f, 0.7f, 0.6f}));  // 1.14 from it
+    EXPECT_FALSE(solid_angle_at({0, 0, 1.2f}));        // behind the light: it never lights this
+    // The same points under the other two rules.
+    for (const Vec3f p : {Vec3f{0, 0, 0.05f}, Vec3f{0, 0, -0.01f}}) {
+        EXPECT_TRUE(l.solid_angle_setup(p, QuadLightSampling::SolidAngle).solid_angle > 0);
+        EXPECT_EQ(l.solid_angle_setup(p, QuadLightSampling::Area).solid_angle, 0.0f);
+    }
+    // A parallelogram that is not a rectangle stays by area.
+    const QuadLight t = tilted();
+    EXPECT_EQ(t.solid_angle_setup(t.centre + 0.1f * t.normal, QuadLightSampling::Auto).solid_angle,
+              0.0f);
 }
 
 // ---- LightSampler ----

@@ -50,6 +50,17 @@ std::vector<QuadCase> quad_cases() {
                    overhead,
                    {0.05f, 0.1f, 0.98f},
                    QuadLightSampling::SolidAngle});
+    // QuadLightSampling::Auto: solid angle within the longest edge of the centre
+    // (LargeAndClose at 0.51 of 6, WallAcrossTheHorizon at 1.50 of 2.02, and a point 0.54 from
+    // the overhead square), area elsewhere (OverheadSquare at 1.02 of 1, OverheadSquareFar)
+    // and on the parallelograms.
+    for (QuadCase c : area) {
+        c.name += "Auto";
+        c.mode = QuadLightSampling::Auto;
+        all.push_back(c);
+    }
+    all.push_back(
+        {"OverheadSquareNearAuto", overhead, {0.3f, -0.2f, 0.6f}, QuadLightSampling::Auto});
 
     return all;
 }
