@@ -174,6 +174,9 @@ def compare_scene(a, scene):
         result["relmse_ratio_mist_over_cycles"] = m["relmse"] / c["relmse"]
         if c["relmse"] > floor and m["relmse"] > floor:
             result["relmse_ratio_less_floor"] = (m["relmse"] - floor) / (c["relmse"] - floor)
+            # The same with the reference's noise taken out of both errors.
+            result["efficiency_ratio_less_floor"] = (
+                (c["relmse"] - floor) * c["seconds"]) / ((m["relmse"] - floor) * m["seconds"])
         result["efficiency_ratio_mist_over_cycles"] = m["efficiency"] / c["efficiency"]
 
     if a.verify_scale:
@@ -195,16 +198,18 @@ def print_table(results, a):
               f"(x - ref)^2 / (ref^2 + 0.01); 'less floor' subtracts the reference's own noise.")
         print(f"{'scene':16} {'mist spp':>8} {'mist s':>7} {'Cyc spp':>8} {'Cyc s':>7} "
               f"{'mist relMSE':>12} {'Cyc relMSE':>12} {'ref floor':>10} {'mist/Cyc':>9} "
-              f"{'less floor':>10} {'eff x':>7}")
+              f"{'less floor':>10} {'eff x':>7} {'less floor':>10}")
         for r in results:
             m, c = r["mist"], r["cycles"]
             less = r.get("relmse_ratio_less_floor")
+            eff_less = r.get("efficiency_ratio_less_floor")
             print(f"{os.path.basename(r['scene'])[:-5]:16} {m['spp']:>8.0f} {m['seconds']:>7.2f} "
                   f"{c['spp']:>8.0f} {c['seconds']:>7.2f} {m['relmse']:>12.5g} "
                   f"{c['relmse']:>12.5g} {r['reference_relmse_floor']:>10.3g} "
                   f"{r['relmse_ratio_mist_over_cycles']:>9.3f} "
                   f"{(f'{less:.3f}' if less else '-'):>10} "
-                  f"{r['efficiency_ratio_mist_over_cycles']:>7.2f}")
+                  f"{r['efficiency_ratio_mist_over_cycles']:>7.2f} "
+                  f"{(f'{eff_less:.2f}' if eff_less else '-'):>10}")
     for r in results:
         s = r.get("scale_check")
         if not s:
