@@ -14,9 +14,9 @@
  * parallelograms that are not rectangles, by area. QuadLightSampling::Auto pays for the
  * solid-angle set-up only where it matters: at points on the emitting side within one longest
  * edge L of the light's centre. Farther away the area density in solid angle, d^3 / (h A) at
- * height h, varies by less than (1.5 L^2 / L^2)^1.5 ~ 1.8x over a square light seen from its
- * axis, and area samples cost half as much (Cycles makes a similar near/far choice for its
- * triangle lights, by distance to the plane against the longest edge).
+ * height h, varies by less than 1.5^1.5 ~ 1.8x over a square light seen from its axis, and
+ * area samples cost half as much (Cycles makes a similar near/far choice for its triangle
+ * lights: solid angle where the longest edge exceeds the distance to the light's plane).
  * sample() and pdf_solid_angle() apply the same rule, so MIS sees the density that was sampled.
  */
 #include <algorithm>

@@ -72,8 +72,8 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     const nlohmann::json& l = s["levers"];
     for (const char* k :
          {"specialized_speedup", "thread_scaling", "adaptive_gain", "independent_relmse",
-          "adaptive_relmse", "adaptive_target", "rr_gain", "rr_relmse", "rr_seconds",
-          "light_gain", "area_light_relmse", "area_light_seconds"})
+          "adaptive_relmse", "adaptive_target", "rr_gain", "rr_relmse", "rr_seconds", "light_gain",
+          "area_light_relmse", "area_light_seconds"})
         EXPECT_TRUE(l[k].is_number()) << k << " in " << l.dump();
     EXPECT_EQ(l["spp"], 2);
     EXPECT_EQ(l["rr_depth"], 3);

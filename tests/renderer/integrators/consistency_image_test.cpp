@@ -182,10 +182,9 @@ std::vector<Combination> every_combination(const test::LoadedScene& s) {
     // and with MIS, whose weights need the same density from pdf_solid_angle.
     for (const char* rule : {"solid_angle", "area"})
         for (const char* nee : {"on", "mis"})
-            v.push_back({{{"importance_sampling", "brdf"},
-                          {"nee", nee},
-                          {"quad_light_sampling", rule}},
-                         {}});
+            v.push_back(
+                {{{"importance_sampling", "brdf"}, {"nee", nee}, {"quad_light_sampling", rule}},
+                 {}});
     return v;
 }
 
@@ -276,11 +275,13 @@ TEST(ConsistencyImage, CornellMisEveryStrategy) {
     run_scene("hw4/cornellMIS.test", 16, 8192, 8192, [](const test::LoadedScene& s) {
         std::vector<Combination> v = every_combination(s);
         for (Combination& c : v) c.whole_image_only = c.settings[0].second != "brdf";
-        // NEE alone with solid-angle light samples: whole image only here. Its block estimates
-        // are as heavy-tailed as area sampling's (measured at 16 px, 8192 spp, seeds 11-13,
-        // against MIS references of 32768 spp: max block |Z| 6.1-7.0 for nee=on with area
-        // samples, 5.1-6.1 with solid-angle ones; mean Z -0.25 to -0.37 for both), and with
-        // this file's seed its largest block |Z| is 5.2 against 4.3; the whole image passes.
+        // NEE alone with light samples all in solid angle or all by area: whole image only
+        // here. Their block estimates are heavy-tailed (measured at 16 px, 8192 spp, seeds
+        // 11-13, against MIS references of 32768 spp: max block |Z| 6.1-7.0 for nee=on with
+        // area samples, 5.1-6.1 with solid-angle ones; mean Z -0.25 to -0.37 for both), and
+        // with this file's seed the solid-angle one's largest block |Z| is 5.2 against 4.3; the
+        // whole image passes. nee=on with the default `auto` (every_combination) stays
+        // block-tested and passes.
         for (Combination& c : v)
             if (c.settings.size() == 3 && c.settings[1].second == "on" &&
                 c.settings[2].first == "quad_light_sampling")
