@@ -40,13 +40,6 @@ struct QuadLight {
     Vec3f normal;  ///< emitting direction
     float area = 0;
     Rgb radiance;
-    /// How far along `normal` the traced quad lies in front of this one (a light flush with a
-    /// wall, renderer/scene/scene_build.cpp); shadow rays must end short of it. Set it with
-    /// set_trace_offset(), which keeps sample_error in step.
-    float trace_offset = 0;
-    /// The error bound of every sampled point: the rounding of the point (3 operations) and of
-    /// the traced triangles' corners (1), plus the trace offset. A per-light constant.
-    Vec3f sample_error;
     /// Edges orthogonal (to float precision): QuadLightSampling::SolidAngle applies.
     bool rectangle = false;
     /// QuadLightSampling::Auto samples solid angle within sqrt(near_distance2) (the longest
@@ -57,7 +50,11 @@ struct QuadLight {
     static QuadLight make(Vec3f a, Vec3f ab, Vec3f ac, Rgb radiance) {
         const Vec3f c = cross(ab, ac);
         const float len = length(c);
-        QuadLight q{a, ab, ac, -c / len, len, radiance, 0, {}, false, {}, 0};
+        QuadLight q;
+        q.corner = a, q.edge_ab = ab, q.edge_ac = ac;
+        q.normal = -c / len;
+        q.area = len;
+        q.radiance = radiance;
         q.rectangle = std::abs(dot(ab, ac)) <= 1e-6f * length(ab) * length(ac);
         q.centre = a + 0.5f * (ab + ac);
         q.near_distance2 = std::max(dot(ab, ab), dot(ac, ac));
@@ -65,10 +62,14 @@ struct QuadLight {
         return q;
     }
 
+    /// How far along `normal` the traced quad lies in front of this one (a light flush with a
+    /// wall, renderer/scene/scene_build.cpp); shadow rays must end short of it.
+    float trace_offset() const { return m_trace_offset; }
+    /// Sets trace_offset() and the sample error bound, which includes it.
     void set_trace_offset(float offset) {
-        trace_offset = offset;
-        sample_error = gamma_bound(4) * (abs(corner) + abs(edge_ab) + abs(edge_ac)) +
-                       abs(normal) * trace_offset;
+        m_trace_offset = offset;
+        m_sample_error = gamma_bound(4) * (abs(corner) + abs(edge_ab) + abs(edge_ac)) +
+                         abs(normal) * m_trace_offset;
     }
 
     /// Le leaving the light's surface along `w` (w points away from the light).
@@ -109,7 +110,7 @@ struct QuadLight {
         if (r.solid_angle > 0) u = sample_spherical_rectangle(r, u);
         // The point on the exact quad for both rules, so its error bound is the same.
         s.position = corner + edge_ab * u.x + edge_ac * u.y;
-        s.position_error = sample_error;
+        s.position_error = m_sample_error;
         const Vec3f d = s.position - p;
         const float dist2 = dot(d, d);
         if (!(dist2 > 0)) return {};
@@ -124,6 +125,13 @@ struct QuadLight {
     }
 
     float power() const { return luminance(radiance) * area * kPi; }
+
+  private:
+    float m_trace_offset = 0;
+    /// The error bound of every sampled point: the rounding of the point (3 operations) and of
+    /// the traced triangles' corners (1), plus the trace offset. A per-light constant, kept in
+    /// step with m_trace_offset by set_trace_offset().
+    Vec3f m_sample_error;
 };
 
 }  // namespace mist

@@ -136,12 +136,12 @@ void add_quad_lights(Scene& scene, RTCDevice device, RTCScene rtc) {
         // absolute, so that it stays invisible at any scene scale. Other lights keep their exact
         // quad (a nudge moves their silhouette: 17 edge pixels of the course's analytic scene
         // flipped). Light samples and hit points always use the exact quad; shadow rays end
-        // short of the traced quad (QuadLight::trace_offset is part of their error bound).
+        // short of the traced quad (QuadLight::trace_offset() is part of their error bound).
         float extent = 0;
         for (const Vec3f& c : corners)
             for (int a = 0; a < 3; ++a) extent = std::max(extent, std::abs(c[a]));
         if (flush[k]) scene.lights[k].quad.set_trace_offset(extent * kFlushNudge);
-        const Vec3f nudge = q.normal * q.trace_offset;
+        const Vec3f nudge = q.normal * q.trace_offset();
         for (int c = 0; c < 4; ++c)
             for (int a = 0; a < 3; ++a) v[12 * k + 3 * c + a] = corners[c][a] + nudge[a];
         const unsigned base = unsigned(4 * k);
