@@ -101,7 +101,7 @@ inline float direction_pdf(DirectionSampling s, const Material& m, Vec3f wo, Vec
 template <class Bsdf = AnyBsdf>
 inline DirectionSample sample_direction(DirectionSampling s, const Material& m, Vec3f wo,
                                         Sampler& sampler) {
-    const float u_lobe = sampler.next_1d();
+    const float u_lobe = sampler.next_1d_if(s == DirectionSampling::Brdf && m.chooses_lobe());
     const Vec2f u = sampler.next_2d();
     DirectionSample d;
     switch (s) {

@@ -67,7 +67,7 @@ inline Rgb direct_light_one_light(const IntegratorContext& ctx, const ShadingPoi
     const int n = ctx.settings.light_samples;
     Rgb sum;
     for (int k = 0; k < n; ++k) {
-        const float u_light = sampler.next_1d();
+        const float u_light = sampler.next_1d_if(chooser.size() > 1);
         Vec2f u = sampler.next_2d();
         if (ctx.settings.light_stratify) u = stratified_2d(k, n, u);
         const uint32_t l = chooser.sample(u_light);

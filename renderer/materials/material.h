@@ -65,6 +65,14 @@ struct Material {
 
     bool is_emissive() const { return !is_black(emission); }
     bool reflects() const { return type != MaterialType::Black; }
+    /// Whether sample() reads u_lobe: a Phong or GGX material with both a diffuse and a
+    /// specular lobe (specular_probability strictly between 0 and 1).
+    bool chooses_lobe() const {
+        const float p = type == MaterialType::Phong ? phong.specular_probability
+                        : type == MaterialType::Ggx ? ggx.specular_probability
+                                                    : 0.0f;
+        return p > 0 && p < 1;
+    }
 
     Rgb eval(Vec3f wo, Vec3f wi) const {
         switch (type) {

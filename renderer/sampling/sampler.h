@@ -37,6 +37,15 @@ class Sampler {
         m_dimension += 1;
         return binary_fraction_to_float(padded_vdc(m_reversed_index, seeds));
     }
+    /// next_1d() where `used`; otherwise 0 without computing a value. Either way the dimension
+    /// is consumed, so later draws keep the same dimensions in every sample of a pixel (a
+    /// Sobol' dimension that means the light pick in one sample must not mean a bounce direction
+    /// in another) while the work of a value nobody reads is saved.
+    float next_1d_if(bool used) {
+        if (used) return next_1d();
+        m_dimension += 1;
+        return 0.0f;
+    }
     Vec2f next_2d() {
         if (!m_sobol) {
             const float a = m_rng.next_float();

@@ -21,8 +21,13 @@ TEST(AdaptiveImage, AdaptiveRenderIsConsistentWithAUniformReference) {
         test::load_test_file(test::cse168_dir() / "scenes/hw3/cornellSimple.test");
     test::scale_resolution(s.desc.camera, 48);
     const std::unique_ptr<Scene> scene = build_scene(s.desc);
+    // The reference uses MIS, not the file's hemisphere sampling without NEE: every one of its
+    // paths then sees the light, so no block of it rests on a few rare hits (with the file's
+    // settings at 1024 spp, 0-2 of 36 blocks were left untestable, ESS < 50, by the seed alone).
     RenderSettings ref_settings = s.settings;
     ref_settings.seed = 99;
+    ref_settings.nee = NeeMode::Mis;
+    ref_settings.importance_sampling = DirectionSampling::Brdf;
     Film reference(scene->camera.width, scene->camera.height, false);
     render_progressive(*scene, ref_settings, reference, RenderBudget{1024, 0});
 
