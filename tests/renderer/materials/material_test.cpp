@@ -449,5 +449,25 @@ TEST(Material, DispatchesToItsBsdf) {
     EXPECT_FALSE(black.sample(wo, 0.5f, {0.5f, 0.5f}).valid());
 }
 
+TEST(Material, ChoosesLobeOnlyWithTwoLobes) {
+    // sample() reads u_lobe only when both lobes can be picked; the path tracer skips the
+    // dimension otherwise (Sampler::next_1d_if).
+    EXPECT_FALSE(Material::make_lambert({0.5f, 0.5f, 0.5f}).chooses_lobe());
+    EXPECT_FALSE(Material::make_phong({0.5f, 0.5f, 0.5f}, {0, 0, 0}, 10).chooses_lobe());
+    EXPECT_FALSE(Material::make_phong({0, 0, 0}, {0.5f, 0.5f, 0.5f}, 10).chooses_lobe());
+    EXPECT_TRUE(Material::make_phong({0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}, 10).chooses_lobe());
+    EXPECT_FALSE(Material::make_ggx({0, 0, 0}, {1, 1, 1}, 0.3f).chooses_lobe());
+    // GGX keeps at least a quarter for the specular lobe, so kd-only GGX still has two.
+    EXPECT_TRUE(Material::make_ggx({0.5f, 0.5f, 0.5f}, {0, 0, 0}, 0.3f).chooses_lobe());
+    EXPECT_TRUE(Material::make_ggx({0.5f, 0.5f, 0.5f}, {0.5f, 0.5f, 0.5f}, 0.3f).chooses_lobe());
+    // And where it does not choose, u_lobe changes nothing.
+    const Material single = Material::make_ggx({0, 0, 0}, {1, 1, 1}, 0.3f);
+    const Vec3f wo = normalize(Vec3f{0.3f, 0.1f, 0.9f});
+    const BsdfSample a = single.sample(wo, 0.0f, {0.4f, 0.7f}),
+                     b = single.sample(wo, 0.99f, {0.4f, 0.7f});
+    EXPECT_EQ(a.wi.x, b.wi.x);
+    EXPECT_EQ(a.pdf, b.pdf);
+}
+
 }  // namespace
 }  // namespace mist

@@ -192,6 +192,21 @@ TEST(Sampler, IndependentIsUnchangedPcg32) {
     EXPECT_EQ(three_args.next_1d(), Pcg32::for_sample(3, 41, 17).next_float());
 }
 
+TEST(Sampler, SkippedDimensionKeepsLaterDimensionsAligned) {
+    // A dimension skipped by next_1d_if(false) is consumed as if drawn: the Sobol' values that
+    // follow are those of a sampler that drew it.
+    Sampler drawn(SamplerKind::Sobol, 5, 77, 9), skipped(SamplerKind::Sobol, 5, 77, 9);
+    const float value = drawn.next_1d();
+    EXPECT_EQ(skipped.next_1d_if(false), 0.0f);
+    EXPECT_EQ(skipped.dimension(), drawn.dimension());
+    const Vec2f a = drawn.next_2d(), b = skipped.next_2d();
+    EXPECT_EQ(a.x, b.x);
+    EXPECT_EQ(a.y, b.y);
+    // Used, it is next_1d().
+    Sampler again(SamplerKind::Sobol, 5, 77, 9);
+    EXPECT_EQ(again.next_1d_if(true), value);
+}
+
 TEST(Sampler, CenteredOnlyMovesSampleZero) {
     Sampler c0(SamplerKind::Centered, 1, 2, 0);
     const Vec2f p = c0.pixel_offset(SamplerKind::Centered, 0);
