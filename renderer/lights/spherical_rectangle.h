@@ -13,8 +13,9 @@ namespace mist {
 
 /// The set-up of Ureña et al.'s algorithm for reference point o and the rectangle with corner s
 /// and orthogonal edges ex, ey, in the rectangle's frame (x, y along the edges, z towards o).
-/// In double: the solid angle is a sum of four angles near pi/2 minus 2 pi, and in float that
-/// cancellation (and acos near +-1) biased the sampled density by ~1 % at grazing views.
+/// In double: the solid angle is a difference of angles that nearly cancel for a small or
+/// distant rectangle, and in float that cancellation biased the sampled density by ~1 % at
+/// grazing views.
 struct SphericalRectangle {
     double x0 = 0, x1 = 0, y0 = 0, y1 = 0, z0 = 0;
     double b0 = 0, b1 = 0, k = 0;
@@ -31,19 +32,12 @@ inline D3 cross(D3 a, D3 b) {
 inline double dot(D3 a, D3 b) {
     return a.x * b.x + a.y * b.y + a.z * b.z;
 }
-inline D3 normalize(D3 a) {
-    const double inv = 1.0 / std::sqrt(dot(a, a));
-    return {a.x * inv, a.y * inv, a.z * inv};
-}
-/// The angle between unit vectors u and v, accurate near 0 and pi where acos is not (pbrt-v4
-/// AngleBetween): from the half chord length.
-inline double angle_between(D3 u, D3 v) {
-    if (dot(u, v) < 0) {
-        const D3 s{u.x + v.x, u.y + v.y, u.z + v.z};
-        return kPi - 2.0 * std::asin(std::min(1.0, std::sqrt(dot(s, s)) / 2));
-    }
-    const D3 d{u.x - v.x, u.y - v.y, u.z - v.z};
-    return 2.0 * std::asin(std::min(1.0, std::sqrt(dot(d, d)) / 2));
+/// atan(x y / (h r)) for the rectangle's corner (x, y), h below o's height and r from o. At
+/// that corner the planes through o and the two edges that meet there make the interior angle
+/// of the spherical rectangle; its cosine is +-x y / (l1 l2) and its sine h r / (l1 l2), so the
+/// angle is atan2(h r, +-x y) = pi/2 -+ corner_term, with full precision where acos has none.
+inline double corner_term(double x, double y, double h) {
+    return std::atan(x * y / (h * std::sqrt(x * x + y * y + h * h)));
 }
 }  // namespace spherical_detail
 
@@ -62,18 +56,19 @@ inline SphericalRectangle spherical_rectangle(Vec3f o, Vec3f s, Vec3f ex, Vec3f 
     if (!(r.z0 < 0)) return r;
     r.x1 = r.x0 + exl;
     r.y1 = r.y0 + eyl;
-    const D3 v00{r.x0, r.y0, r.z0}, v01{r.x0, r.y1, r.z0}, v10{r.x1, r.y0, r.z0},
-        v11{r.x1, r.y1, r.z0};
-    // Normals of the planes through o and each edge, and the interior angles between them.
-    const D3 n0 = normalize(cross(v00, v10)), n1 = normalize(cross(v10, v11)),
-             n2 = normalize(cross(v11, v01)), n3 = normalize(cross(v01, v00));
-    const auto interior = [](D3 a, D3 b) { return angle_between({-a.x, -a.y, -a.z}, b); };
-    const double g0 = interior(n0, n1), g1 = interior(n1, n2), g2 = interior(n2, n3),
-                 g3 = interior(n3, n0);
-    r.b0 = n0.z;
-    r.b1 = n2.z;
-    r.k = 2.0 * kPi - g2 - g3;
-    r.solid_angle = float(g0 + g1 - r.k);
+    // Ureña et al.'s interior angles g0..g3 (at the corners (x1, y0), (x1, y1), (x0, y1),
+    // (x0, y0)) are pi/2 - t10, pi/2 + t11, pi/2 - t01 and pi/2 + t00 in the terms of
+    // corner_term. Their sum minus 2 pi, the solid angle, is then the classic sum of four
+    // arctangents, and k = 2 pi - g2 - g3.
+    const double h = -r.z0;
+    const double t00 = corner_term(r.x0, r.y0, h), t10 = corner_term(r.x1, r.y0, h),
+                 t11 = corner_term(r.x1, r.y1, h), t01 = corner_term(r.x0, r.y1, h);
+    // b0, b1: the z components of the unit normals of the planes through o and the edges
+    // y = y0 and y = y1.
+    r.b0 = -r.y0 / std::sqrt(h * h + r.y0 * r.y0);
+    r.b1 = r.y1 / std::sqrt(h * h + r.y1 * r.y1);
+    r.k = kPi + t01 - t00;
+    r.solid_angle = float((t11 - t10) + (t00 - t01));
     return r;
 }
 
