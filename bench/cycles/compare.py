@@ -32,10 +32,14 @@ import scene_locations  # noqa: E402
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_SCENES = [os.path.join(HERE, "scenes", n)
                   for n in ("cornell_glossy.test", "veach_mis.test", "glossy_floor.test")]
-# mist's best general strategy; sampler=independent because the course's `centered` sampler
-# (sample 0 through the pixel centre) is a .test default, not a choice for a benchmark.
-MIST_SETTINGS = ["nee=mis", "importance_sampling=brdf", "russian_roulette=on",
-                 "sampler=independent", "light_selection=power"]
+# mist's best general strategy for these scenes. sampler=sobol: Cycles renders with its own
+# low-discrepancy sampler (progressive multi-jitter, Blender 3.4's default). russian_roulette=off:
+# every scene here has a bounce limit (Cycles gets the same one), and at equal time roulette
+# from the first bounce (mist's rule) lost 1.0-1.5x on the two global-illumination scenes with
+# sobol (bench/cycles/README.md). mist's own default stays `independent`, whose per-pixel
+# variance channels are exact estimates; sobol's overstate the error of the mean.
+MIST_SETTINGS = ["nee=mis", "importance_sampling=brdf", "russian_roulette=off",
+                 "sampler=sobol", "light_selection=power"]
 CYCLES_MAX_SAMPLES = 1 << 24
 # Blender's progress lines end "| Sample N/M"; the last one is the number rendered.
 SAMPLE_LINE = re.compile(r"\| Sample (\d+)/\d+")
@@ -163,7 +167,11 @@ def compare_scene(a, scene):
     ref_path = os.path.join(work, f"reference_{a.reference_spp}.exr")
     if not (a.reuse_reference and os.path.exists(ref_path)):
         log(f"{name}: mist reference, {a.reference_spp} spp")
-        result["reference"] = render_mist(a, scene, ref_path, seed=1000, spp=a.reference_spp)
+        # Independent samples whatever the runs use: the floor below comes from the
+        # reference's variance channels, which only independent samples make exact.
+        ref_settings = [s for s in a.mist_settings if not s.startswith("sampler=")]
+        result["reference"] = render_mist(a, scene, ref_path, seed=1000, spp=a.reference_spp,
+                                          settings=ref_settings + ["sampler=independent"])
     ref = exr.read_exr(ref_path)
     floor = image_stats.reference_floor(ref)
     result["reference_relmse_floor"] = floor
