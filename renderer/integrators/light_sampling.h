@@ -40,7 +40,7 @@ inline Rgb direct_light_all_lights(const IntegratorContext& ctx, const ShadingPo
     const int n = ctx.settings.light_samples;
     for (const Light& light : ctx.scene.lights) {
         if (light.is_delta()) {
-            sum += light_sample_contribution(ctx, sp, light.sample(sp.p, {}), 1.0f, 1.0f, false);
+            sum += light_sample_contribution(ctx, sp, light.sample_delta(sp.p), 1.0f, 1.0f, false);
             continue;
         }
         Rgb light_sum;
@@ -86,8 +86,8 @@ template <class Bsdf = AnyBsdf>
 inline Rgb direct_light_delta_only(const IntegratorContext& ctx, const ShadingPoint& sp) {
     Rgb sum;
     for (uint32_t l : ctx.scene.delta_lights)
-        sum += light_sample_contribution<Bsdf>(ctx, sp, ctx.scene.lights[l].sample(sp.p, {}), 1.0f,
-                                               1.0f, false);
+        sum += light_sample_contribution<Bsdf>(ctx, sp, ctx.scene.lights[l].sample_delta(sp.p),
+                                               1.0f, 1.0f, false);
     return sum;
 }
 

@@ -31,7 +31,7 @@ inline RadianceSample raytracer_li(const IntegratorContext& ctx, Ray ray, Sample
         const Vec3f n = dot(hit.ns, wo) < 0 ? -hit.ns : hit.ns;
         Rgb c = m.ambient + m.emission;
         for (uint32_t l : scene.delta_lights) {
-            const LightSample ls = scene.lights[l].sample(hit.p, {});
+            const LightSample ls = scene.lights[l].sample_delta(hit.p);
             if (!ls.valid()) continue;
             const float n_dot_l = dot(n, ls.wi);
             if (n_dot_l <= 0 || dot(ng, ls.wi) <= 0) continue;

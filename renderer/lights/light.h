@@ -21,12 +21,15 @@ struct Light {
 
     bool is_delta() const { return type != LightType::Quad; }
 
-    /// \param u used by area lights only.
-    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u,
-                                         QuadLightSampling mode = QuadLightSampling::Area) const {
+    /// \param u and \param mode (the job's quad_light_sampling) used by area lights only.
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u, QuadLightSampling mode) const {
+        return type == LightType::Quad ? quad.sample(p, u, mode) : sample_delta(p);
+    }
+    /// The one sample of a delta light (point or directional); an invalid sample for a quad.
+    LightSample sample_delta(Vec3f p) const {
         switch (type) {
             case LightType::Quad:
-                return quad.sample(p, u, mode);
+                return {};
             case LightType::Point:
                 return point.sample(p);
             case LightType::Directional:

@@ -91,8 +91,7 @@ struct QuadLight {
     }
 
     /// Solid-angle density of sampling `y` on the light from `p`.
-    float pdf_solid_angle(Vec3f p, Vec3f y,
-                          QuadLightSampling mode = QuadLightSampling::Area) const {
+    float pdf_solid_angle(Vec3f p, Vec3f y, QuadLightSampling mode) const {
         const Vec3f d = y - p;
         const float dist2 = dot(d, d);
         if (!(dist2 > 0)) return 0.0f;
@@ -103,8 +102,9 @@ struct QuadLight {
     }
 
     /// \param u uniform point in [0,1)^2 (possibly stratified by the caller).
-    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u,
-                                         QuadLightSampling mode = QuadLightSampling::Area) const {
+    /// \param mode the job's quad_light_sampling: required, so that no caller samples by one
+    /// rule while pdf_solid_angle() weights by another.
+    MIST_FORCE_INLINE LightSample sample(Vec3f p, Vec2f u, QuadLightSampling mode) const {
         LightSample s;
         const SphericalRectangle r = solid_angle_setup(p, mode);
         if (r.solid_angle > 0) u = sample_spherical_rectangle(r, u);

@@ -17,6 +17,8 @@ namespace mist {
 namespace {
 
 constexpr float kOneMinus = 0x1.fffffep-1f;
+constexpr QuadLightSampling kAllQuadModes[] = {
+    QuadLightSampling::Area, QuadLightSampling::SolidAngle, QuadLightSampling::Auto};
 
 // Emits downwards (-normalize(ab x ac) = -z) from z = 1.
 QuadLight overhead() {
@@ -40,8 +42,7 @@ TEST(QuadLight, MakeComputesNormalAndArea) {
 }
 
 TEST(QuadLight, SampleIsConsistent) {
-    for (const QuadLightSampling mode :
-         {QuadLightSampling::Area, QuadLightSampling::SolidAngle, QuadLightSampling::Auto})
+    for (const QuadLightSampling mode : kAllQuadModes)
         for (const QuadLight& l : {overhead(), tilted()}) {
             SCOPED_TRACE(int(mode));
             const Vec3f p = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac + 1.5f * l.normal +
@@ -107,34 +108,38 @@ TEST(QuadLight, SolidAnglePdfIntegratesToOne) {
 }
 
 TEST(QuadLight, IsOneSided) {
-    for (const QuadLight& l : {overhead(), tilted()}) {
-        const Vec3f centre = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac;
-        const Vec3f behind = centre - 0.7f * l.normal + 0.2f * l.edge_ab;
-        Pcg32 rng(3, 4);
-        for (int i = 0; i < 1000; ++i) {
-            Vec2f u;
-            u.x = rng.next_float();
-            u.y = rng.next_float();
-            const LightSample s = l.sample(behind, u);
-            EXPECT_FALSE(s.valid());
-            EXPECT_EQ(s.pdf, 0.0f);
-            EXPECT_EQ(l.pdf_solid_angle(behind, l.corner + u.x * l.edge_ab + u.y * l.edge_ac),
-                      0.0f);
+    for (const QuadLight& l : {overhead(), tilted()})
+        for (QuadLightSampling mode : kAllQuadModes) {
+            const Vec3f centre = l.corner + 0.5f * l.edge_ab + 0.5f * l.edge_ac;
+            const Vec3f behind = centre - 0.7f * l.normal + 0.2f * l.edge_ab;
+            Pcg32 rng(3, 4);
+            for (int i = 0; i < 1000; ++i) {
+                Vec2f u;
+                u.x = rng.next_float();
+                u.y = rng.next_float();
+                const LightSample s = l.sample(behind, u, mode);
+                EXPECT_FALSE(s.valid());
+                EXPECT_EQ(s.pdf, 0.0f);
+                EXPECT_EQ(
+                    l.pdf_solid_angle(behind, l.corner + u.x * l.edge_ab + u.y * l.edge_ac, mode),
+                    0.0f);
+            }
+            // A sample point that coincides with the reference point fails.
+            EXPECT_FALSE(l.sample(l.corner, {0, 0}, mode).valid());
+            // Radiance leaves the front only.
+            EXPECT_TRUE(l.emitted(l.normal) == l.radiance);
+            EXPECT_TRUE(is_black(l.emitted(-l.normal)));
         }
-        // A sample point that coincides with the reference point fails.
-        EXPECT_FALSE(l.sample(l.corner, {0, 0}).valid());
-        // Radiance leaves the front only.
-        EXPECT_TRUE(l.emitted(l.normal) == l.radiance);
-        EXPECT_TRUE(is_black(l.emitted(-l.normal)));
-    }
 }
 
 TEST(QuadLight, PointInItsPlaneSeesNoSolidAngle) {
     const QuadLight l = overhead();  // the plane z = 1, exactly representable
     const Vec3f in_plane{1.5f, -0.25f, 1.0f};
-    for (Vec2f u : {Vec2f{0.5f, 0.5f}, Vec2f{0, 0}, Vec2f{kOneMinus, 0.3f}})
-        EXPECT_FALSE(l.sample(in_plane, u).valid());
-    EXPECT_EQ(l.pdf_solid_angle(in_plane, {0, 0, 1}), 0.0f);
+    for (QuadLightSampling mode : kAllQuadModes) {
+        for (Vec2f u : {Vec2f{0.5f, 0.5f}, Vec2f{0, 0}, Vec2f{kOneMinus, 0.3f}})
+            EXPECT_FALSE(l.sample(in_plane, u, mode).valid());
+        EXPECT_EQ(l.pdf_solid_angle(in_plane, {0, 0, 1}, mode), 0.0f);
+    }
 }
 
 TEST(QuadLight, AutoSamplesSolidAngleWithinOneLongestEdgeOfTheCentre) {
