@@ -34,10 +34,10 @@ DEFAULT_SCENES = [os.path.join(HERE, "scenes", n)
                   for n in ("cornell_glossy.test", "veach_mis.test", "glossy_floor.test")]
 # mist's best general strategy for these scenes. sampler=sobol: Cycles renders with its own
 # low-discrepancy sampler (progressive multi-jitter, Blender 3.4's default). russian_roulette=off:
-# every scene here has a bounce limit (Cycles gets the same one), and at equal time roulette
-# from the first bounce (mist's rule) lost 1.0-1.5x on the two global-illumination scenes with
-# sobol (bench/cycles/README.md). mist's own default stays `independent`, whose per-pixel
-# variance channels are exact estimates; sobol's overstate the error of the mean.
+# every scene here has a bounce limit (Cycles gets the same one), and with sobol, roulette
+# from the first bounce (mist's rule) was 1.42x (Cornell box) and 1.06x (glossy floor) less
+# efficient at equal spp and measured seconds. mist's own default stays `independent`, whose
+# per-pixel variance channels are exact estimates; sobol's overstate the error of the mean.
 MIST_SETTINGS = ["nee=mis", "importance_sampling=brdf", "russian_roulette=off",
                  "sampler=sobol", "light_selection=power"]
 CYCLES_MAX_SAMPLES = 1 << 24
@@ -64,9 +64,9 @@ def run(cmd):
     return done, wall
 
 
-def mist_settings(overrides):
-    """MIST_SETTINGS with each KEY=VALUE of `overrides` replacing (or adding) its key."""
-    settings = dict(s.split("=", 1) for s in MIST_SETTINGS)
+def mist_settings(overrides, base=MIST_SETTINGS):
+    """`base` with each KEY=VALUE of `overrides` replacing (or adding) its key."""
+    settings = dict(s.split("=", 1) for s in base)
     for o in overrides:
         if "=" not in o:
             raise SystemExit(f"compare.py: --mist-set {o!r}: expected KEY=VALUE")
@@ -169,9 +169,9 @@ def compare_scene(a, scene):
         log(f"{name}: mist reference, {a.reference_spp} spp")
         # Independent samples whatever the runs use: the floor below comes from the
         # reference's variance channels, which only independent samples make exact.
-        ref_settings = [s for s in a.mist_settings if not s.startswith("sampler=")]
-        result["reference"] = render_mist(a, scene, ref_path, seed=1000, spp=a.reference_spp,
-                                          settings=ref_settings + ["sampler=independent"])
+        result["reference"] = render_mist(
+            a, scene, ref_path, seed=1000, spp=a.reference_spp,
+            settings=mist_settings(["sampler=independent"], base=a.mist_settings))
     ref = exr.read_exr(ref_path)
     floor = image_stats.reference_floor(ref)
     result["reference_relmse_floor"] = floor

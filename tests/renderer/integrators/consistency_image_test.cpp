@@ -274,17 +274,17 @@ TEST(ConsistencyImage, CornellRussianRouletteEveryStrategy) {
 TEST(ConsistencyImage, CornellMisEveryStrategy) {
     run_scene("hw4/cornellMIS.test", 16, 8192, 8192, [](const test::LoadedScene& s) {
         std::vector<Combination> v = every_combination(s);
-        for (Combination& c : v) c.whole_image_only = c.settings[0].second != "brdf";
-        // NEE alone (nee=on), under every quad_light_sampling rule: whole image only here.
-        // Its block estimates are heavy-tailed: mostly a little low, with a rare large sample
-        // that the sample variance misses. Measured at 16 px, 8192 spp, seeds 11-13, against
-        // MIS references of 32768 spp: max block |Z| 6.1-7.0 with area samples, 5.1-6.1 with
-        // solid-angle ones, mean Z -0.25 to -0.37 for both. With this test's reference and
-        // first seeds 1000, 2000, 3000, 4000, the default `auto` (a mix of the two) gave max
-        // block |Z| 4.36, 3.69, 4.02, 2.22 against a z_crit of 4.36, mean Z -0.20 to -0.60;
-        // the whole image passes for all of them. nee=mis stays block-tested.
+        // Whole image only: importance sampling other than brdf, and NEE alone (nee=on) under
+        // every quad_light_sampling rule. NEE alone's block estimates are heavy-tailed: mostly
+        // a little low, with a rare large sample that the sample variance misses. Measured at
+        // 16 px, 8192 spp, seeds 11-13, against MIS references of 32768 spp: max block |Z|
+        // 6.1-7.0 with area samples, 5.1-6.1 with solid-angle ones, mean Z -0.25 to -0.37 for
+        // both. With this test's reference and first seeds 1000, 2000, 3000, 4000, the default
+        // `auto` (a mix of the two) gave max block |Z| 4.36, 3.69, 4.02, 2.22 against a z_crit
+        // of 4.36, mean Z -0.20 to -0.60; the whole image passes for all of them. nee=mis
+        // stays block-tested.
         for (Combination& c : v)
-            if (c.settings[1].second == "on") c.whole_image_only = true;
+            c.whole_image_only = c.settings[0].second != "brdf" || c.settings[1].second == "on";
         return v;
     });
 }
