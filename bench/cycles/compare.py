@@ -250,7 +250,7 @@ def main(argv=None):
     p.add_argument("--bounce-offset", type=int, default=0,
                    help="diagnostic: add this to Cycles' max bounces (a wrong mapping)")
     p.add_argument("--mist-set", action="append", default=[], metavar="KEY=VALUE",
-                   help="override one of mist's settings (repeatable), e.g. sampler=sobol")
+                   help="override one of mist's settings (repeatable), e.g. sampler=independent")
     p.add_argument("--mist", default="build/mist")
     p.add_argument("--blender", default="blender")
     p.add_argument("--sphere-subdivisions", type=int, default=6)
