@@ -109,6 +109,7 @@ BenchScene bench_scene(const BenchRequest& req, const std::filesystem::path& fil
         out.raw_embree_mrays_per_second = raw.mrays_per_second();
         out.raw_embree_camera_mrays_per_second = raw.camera_mrays_per_second();
         out.raw_embree_bounce_mrays_per_second = raw.bounce_mrays_per_second();
+        out.raw_embree_camera_packet_mrays_per_second = raw.camera_packet_mrays_per_second();
         out.raw_embree_rays = raw.camera_rays + raw.bounce_rays;
     }
 
@@ -268,6 +269,8 @@ nlohmann::json bench_results_json(const BenchResult& r) {
              {"raw_embree_mrays_per_second", s.raw_embree_mrays_per_second},
              {"raw_embree_camera_mrays_per_second", s.raw_embree_camera_mrays_per_second},
              {"raw_embree_bounce_mrays_per_second", s.raw_embree_bounce_mrays_per_second},
+             {"raw_embree_camera_packet_mrays_per_second",
+              s.raw_embree_camera_packet_mrays_per_second},
              {"raw_embree_rays_per_pass", s.raw_embree_rays},
              {"peak_rss_mb", s.peak_rss_mb},
              {"strategies", strategies}});

@@ -71,6 +71,8 @@ struct BenchScene {
     double reference_seconds = 0;
     double raw_embree_mrays_per_second = 0;
     double raw_embree_camera_mrays_per_second = 0, raw_embree_bounce_mrays_per_second = 0;
+    /// The same camera rays in 8-ray packets (rtcIntersect8), as the renderer traces them.
+    double raw_embree_camera_packet_mrays_per_second = 0;
     uint64_t raw_embree_rays = 0;  ///< rays per pass
     std::vector<BenchStrategy> strategies;
     double peak_rss_mb = 0;  ///< this scene's own peak (VmHWM, reset before the scene)

@@ -5,6 +5,7 @@
 
 #include <cmath>
 #include <mutex>
+#include <optional>
 
 #include "renderer/integrators/analytic_direct.h"
 #include "renderer/integrators/direct.h"
@@ -30,10 +31,11 @@ inline bool classify_sample(Rgb x, InvalidSampleCounts& invalid) {
     return true;
 }
 
-template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
+template <RadianceSample (*Li)(const IntegratorContext&, const CameraHit&, Sampler&)>
 PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& film, int x0,
                       int y0, uint32_t first_sample, uint32_t sample_count, const uint8_t* active,
                       RayLog* log) {
+    constexpr int kPacket = Scene::kPacketSize;
     PassStats stats;
     TraceCounters counters;
     counters.log = log;
@@ -46,21 +48,37 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
             const uint64_t pixel_index = uint64_t(y) * uint64_t(film.width()) + uint64_t(x);
             if (active && !active[pixel_index]) continue;
             PixelStats pass_pixel, pass_nee, pass_bsdf;
-            for (uint32_t s = first_sample; s < first_sample + sample_count; ++s) {
-                Sampler sampler(settings.sampler, settings.seed, pixel_index, s);
-                const Vec2f offset = sampler.pixel_offset(settings.sampler, s);
-                const Ray ray = scene.camera.generate_ray(float(x) + offset.x, float(y) + offset.y);
-                const RadianceSample r = Li(ctx, ray, sampler);
-                ++stats.samples;
-                if (!classify_sample(r.L, stats.invalid)) {
-                    const InvalidSampleRecord rec{x, y, s};
-                    if (rec.before(stats.first_invalid, film.width())) stats.first_invalid = rec;
-                    continue;
+            const uint32_t end = first_sample + sample_count;
+            // The pixel's camera rays, up to one packet at a time, traced together; each
+            // sample's path then goes on alone with the sampler that made its camera ray.
+            for (uint32_t s0 = first_sample; s0 < end; s0 += kPacket) {
+                const int n = int(std::min<uint32_t>(kPacket, end - s0));
+                std::optional<Sampler> samplers[kPacket];
+                Ray rays[kPacket];
+                SurfaceHit hits[kPacket];
+                bool found[kPacket];
+                for (int k = 0; k < n; ++k) {
+                    const uint32_t s = s0 + uint32_t(k);
+                    Sampler& sampler =
+                        samplers[k].emplace(settings.sampler, settings.seed, pixel_index, s);
+                    const Vec2f offset = sampler.pixel_offset(settings.sampler, s);
+                    rays[k] = scene.camera.generate_ray(float(x) + offset.x, float(y) + offset.y);
                 }
-                pass_pixel.add(r.L);
-                if (aovs) {
-                    pass_nee.add(r.nee);
-                    pass_bsdf.add(r.bsdf);
+                scene.intersect_packet(rays, n, hits, found, counters);
+                for (int k = 0; k < n; ++k) {
+                    const RadianceSample r = Li(ctx, {rays[k], found[k], hits[k]}, *samplers[k]);
+                    ++stats.samples;
+                    if (!classify_sample(r.L, stats.invalid)) {
+                        const InvalidSampleRecord rec{x, y, s0 + uint32_t(k)};
+                        if (rec.before(stats.first_invalid, film.width()))
+                            stats.first_invalid = rec;
+                        continue;
+                    }
+                    pass_pixel.add(r.L);
+                    if (aovs) {
+                        pass_nee.add(r.nee);
+                        pass_bsdf.add(r.bsdf);
+                    }
                 }
             }
             film.pixel(x, y).merge(pass_pixel);
@@ -74,7 +92,7 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
     return stats;
 }
 
-template <RadianceSample (*Li)(const IntegratorContext&, Ray, Sampler&)>
+template <RadianceSample (*Li)(const IntegratorContext&, const CameraHit&, Sampler&)>
 PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film& film,
                        uint32_t first_sample, uint32_t sample_count, RenderControl* control,
                        const uint8_t* active, PassRayLogs* logs) {

@@ -31,12 +31,12 @@ inline Vec3f polygon_irradiance_vector(const QuadLight& q, Vec3f r) {
     return phi * 0.5f;
 }
 
-inline RadianceSample analytic_direct_li(const IntegratorContext& ctx, Ray ray,
+inline RadianceSample analytic_direct_li(const IntegratorContext& ctx, const CameraHit& camera,
                                          Sampler& /*sampler*/) {
     RadianceSample out;
-    SurfaceHit hit;
-    if (!ctx.scene.intersect(ray, hit, ctx.counters, true)) return out;
-    const Vec3f wo_world = -ray.direction;
+    if (!camera.found) return out;
+    const SurfaceHit& hit = camera.hit;
+    const Vec3f wo_world = -camera.ray.direction;
     out.L = surface_emission(ctx.scene, hit, wo_world);
     if (hit.light >= 0) return out;
     const Material& m = ctx.scene.materials[hit.material];

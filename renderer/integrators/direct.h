@@ -8,11 +8,12 @@
 
 namespace mist {
 
-inline RadianceSample direct_li(const IntegratorContext& ctx, Ray ray, Sampler& sampler) {
+inline RadianceSample direct_li(const IntegratorContext& ctx, const CameraHit& camera,
+                        Sampler& sampler) {
     RadianceSample out;
-    SurfaceHit hit;
-    if (!ctx.scene.intersect(ray, hit, ctx.counters, true)) return out;
-    const Vec3f wo_world = -ray.direction;
+    if (!camera.found) return out;
+    const SurfaceHit& hit = camera.hit;
+    const Vec3f wo_world = -camera.ray.direction;
     out.L = surface_emission(ctx.scene, hit, wo_world);
     if (ctx.settings.max_depth == 0) return out;
     const ShadingPoint sp = make_shading_point(ctx.scene, hit, wo_world);

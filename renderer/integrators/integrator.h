@@ -19,6 +19,14 @@ struct RadianceSample {
     Rgb bsdf;
 };
 
+/// A camera ray and what it hit. The tile loop traces camera rays in packets
+/// (Scene::intersect_packet), so every integrator starts from here rather than from a ray.
+struct CameraHit {
+    Ray ray;
+    bool found = false;
+    SurfaceHit hit;  ///< meaningful when found
+};
+
 /// State an integrator needs besides the ray: read-only scene and settings, per-thread
 /// counters.
 struct IntegratorContext {

@@ -39,8 +39,8 @@ struct PathConfigFixed {
 };
 
 template <class Config>
-inline RadianceSample path_trace(const IntegratorContext& ctx, Ray ray, Sampler& sampler,
-                                 const Config& cfg) {
+inline RadianceSample path_trace(const IntegratorContext& ctx, const CameraHit& camera,
+                                 Sampler& sampler, const Config& cfg) {
     using Bsdf = typename Config::Bsdf;
     const RenderSettings& s = ctx.settings;
     const Scene& scene = ctx.scene;
@@ -54,9 +54,11 @@ inline RadianceSample path_trace(const IntegratorContext& ctx, Ray ray, Sampler&
     Rgb beta{1, 1, 1};
     float prev_pdf = 0;  // solid-angle pdf of the direction that led here
     Vec3f prev_p;        // the vertex it left from
+    Ray ray = camera.ray;
+    SurfaceHit hit = camera.hit;
+    bool found = camera.found;
     for (int depth = 0;; ++depth) {
-        SurfaceHit hit;
-        if (!scene.intersect(ray, hit, ctx.counters, depth == 0)) break;
+        if (!found) break;
         const Vec3f wo_world = -ray.direction;
 
         // Emission found by this ray: a path of `depth` bounces.
@@ -113,22 +115,24 @@ inline RadianceSample path_trace(const IntegratorContext& ctx, Ray ray, Sampler&
         prev_p = sp.p;
         ray = spawn_ray(sp.p, sp.p_error, sp.ng, wi_world);
         if (!is_valid_ray(ray)) break;
+        found = scene.intersect(ray, hit, ctx.counters);
     }
     return out;
 }
 
 /// The general kernel: every scene feature and setting decided per vertex at run time.
-inline RadianceSample path_tracer_li(const IntegratorContext& ctx, Ray ray, Sampler& sampler) {
+inline RadianceSample path_tracer_li(const IntegratorContext& ctx, const CameraHit& camera,
+                                     Sampler& sampler) {
     const SceneFeatures& f = ctx.scene.features;
     const PathConfigRuntime cfg{ctx.settings.nee, f.has_delta_lights, f.has_emissive_surfaces};
-    return path_trace(ctx, ray, sampler, cfg);
+    return path_trace(ctx, camera, sampler, cfg);
 }
 
 /// A specialised kernel (render.cpp chooses it from the scene's features).
 template <class Config>
-inline RadianceSample path_tracer_li_fixed(const IntegratorContext& ctx, Ray ray,
+inline RadianceSample path_tracer_li_fixed(const IntegratorContext& ctx, const CameraHit& camera,
                                            Sampler& sampler) {
-    return path_trace(ctx, ray, sampler, Config{});
+    return path_trace(ctx, camera, sampler, Config{});
 }
 
 }  // namespace mist

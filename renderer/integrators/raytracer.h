@@ -13,14 +13,17 @@
 
 namespace mist {
 
-inline RadianceSample raytracer_li(const IntegratorContext& ctx, Ray ray, Sampler& /*sampler*/) {
+inline RadianceSample raytracer_li(const IntegratorContext& ctx, const CameraHit& camera,
+                                   Sampler& /*sampler*/) {
     const Scene& scene = ctx.scene;
     const int max_bounces = ctx.settings.max_depth < 0 ? kMaxPathBounces : ctx.settings.max_depth;
     RadianceSample out;
     Rgb throughput{1, 1, 1};
+    Ray ray = camera.ray;
+    SurfaceHit hit = camera.hit;
+    bool found = camera.found;
     for (int depth = 0;; ++depth) {
-        SurfaceHit hit;
-        if (!scene.intersect(ray, hit, ctx.counters, depth == 0)) break;
+        if (!found) break;
         const Vec3f wo = -ray.direction;
         if (hit.light >= 0) {
             out.L += throughput * surface_emission(scene, hit, wo);
@@ -46,6 +49,7 @@ inline RadianceSample raytracer_li(const IntegratorContext& ctx, Ray ray, Sample
         throughput *= m.ks;
         ray = spawn_ray(hit.p, hit.p_error, ng, reflect(wo, n));
         if (!is_valid_ray(ray)) break;
+        found = scene.intersect(ray, hit, ctx.counters);
     }
     return out;
 }

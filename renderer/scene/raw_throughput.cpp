@@ -49,20 +49,66 @@ double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, u
     return s;
 }
 
+/// rtcIntersect8 of `count` (1 to 8) logged camera rays, as Scene::intersect_packet traces them;
+/// returns the hits.
+uint64_t replay_packet(RTCScene rtc, const RTCRay* rays, size_t count) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(32) RTCRayHit8 rh;
+    alignas(32) int valid[8];
+    for (int k = 0; k < 8; ++k) {
+        valid[k] = size_t(k) < count ? -1 : 0;
+        set_packet_lane(rh, k, rays[size_t(k) < count ? k : 0]);
+    }
+    rtcIntersect8(valid, rtc, &context, &rh);
+    uint64_t hits = 0;
+    for (size_t k = 0; k < count; ++k) hits += rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
+    return hits;
+}
+
+/// Traces the rays in groups of 8 consecutive ones (one pixel's samples when there are at least
+/// 8 per pixel) with rtcIntersect8, as the renderer traces camera rays; returns the wall seconds.
+double trace_all_packets8(RTCScene rtc, const std::vector<RTCRay>& rays, uint64_t& hits) {
+    std::atomic<uint64_t> total{0};
+    const auto t0 = Clock::now();
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, (rays.size() + 7) / 8, 128),
+                      [&](const tbb::blocked_range<size_t>& r) {
+                          uint64_t local = 0;
+                          for (size_t g = r.begin(); g != r.end(); ++g)
+                              local += replay_packet(rtc, &rays[g * 8],
+                                                     std::min<size_t>(8, rays.size() - g * 8));
+                          total += local;
+                      });
+    const double s = std::chrono::duration<double>(Clock::now() - t0).count();
+    hits += total.load();
+    return s;
+}
+
 /// One tile's logged rays traced again in order, each with the call the render made (the
-/// coherence hint included); returns the hits.
+/// coherence hint and the camera-ray packets included); returns the hits.
 uint64_t replay_tile(RTCScene rtc, const RayLog& log) {
     uint64_t hits = 0;
     for (size_t i = 0; i < log.rays.size(); ++i) {
+        const LoggedRayKind kind = log.kinds[i];
+        if (kind == LoggedRayKind::PacketStart || kind == LoggedRayKind::PacketLane) {
+            size_t n = 1;
+            while (n < 8 && i + n < log.rays.size() &&
+                   log.kinds[i + n] == LoggedRayKind::PacketLane)
+                ++n;
+            hits += replay_packet(rtc, &log.rays[i], n);
+            i += n - 1;
+            continue;
+        }
         RTCIntersectContext context;
         rtcInitIntersectContext(&context);
-        if (log.kinds[i] == LoggedRayKind::Occlusion) {
+        if (kind == LoggedRayKind::Occlusion) {
             context.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
             RTCRay ray = log.rays[i];
             rtcOccluded1(rtc, &context, &ray);
             hits += ray.tfar < 0;
         } else {
-            context.flags = log.kinds[i] == LoggedRayKind::ClosestCoherent
+            context.flags = kind == LoggedRayKind::ClosestCoherent
                                 ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
                                 : RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
             hits += closest_hit(rtc, context, log.rays[i]);
@@ -120,8 +166,10 @@ RawThroughputResult measure_raw_throughput(const Scene& scene,
     do {
         out.camera_seconds += trace_all(rtc, camera, true, hits);
         out.bounce_seconds += trace_all(rtc, bounce, false, hits);
+        out.camera_packet_seconds += trace_all_packets8(rtc, camera, hits);
         ++out.passes;
-    } while (out.camera_seconds + out.bounce_seconds < settings.min_seconds &&
+    } while (out.camera_seconds + out.bounce_seconds + out.camera_packet_seconds <
+                 settings.min_seconds &&
              out.passes < (1u << 20));
     // `hits` is the same every pass; reading it keeps the traces observable.
     if (hits == ~uint64_t(0)) out.passes = 0;

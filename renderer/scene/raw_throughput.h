@@ -27,8 +27,15 @@ struct RawThroughputResult {
     uint32_t passes = 0;
     double camera_seconds = 0;  ///< over all passes
     double bounce_seconds = 0;
+    /// The camera rays again in 8-ray packets (rtcIntersect8; not in mrays_per_second()).
+    double camera_packet_seconds = 0;
     double camera_mrays_per_second() const {
         return camera_seconds > 0 ? 1e-6 * double(camera_rays) * passes / camera_seconds : 0;
+    }
+    double camera_packet_mrays_per_second() const {
+        return camera_packet_seconds > 0
+                   ? 1e-6 * double(camera_rays) * passes / camera_packet_seconds
+                   : 0;
     }
     double bounce_mrays_per_second() const {
         return bounce_seconds > 0 ? 1e-6 * double(bounce_rays) * passes / bounce_seconds : 0;

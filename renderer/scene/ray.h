@@ -40,6 +40,16 @@ MIST_FORCE_INLINE RTCRay to_rtc(const Ray& r) {
     return ray;
 }
 
+/// Writes `r` into lane `k` of an 8-ray packet, its hit cleared (rtcIntersect8).
+MIST_FORCE_INLINE void set_packet_lane(RTCRayHit8& packet, int k, const RTCRay& r) {
+    packet.ray.org_x[k] = r.org_x, packet.ray.org_y[k] = r.org_y, packet.ray.org_z[k] = r.org_z;
+    packet.ray.dir_x[k] = r.dir_x, packet.ray.dir_y[k] = r.dir_y, packet.ray.dir_z[k] = r.dir_z;
+    packet.ray.tnear[k] = r.tnear, packet.ray.tfar[k] = r.tfar, packet.ray.time[k] = r.time;
+    packet.ray.mask[k] = r.mask, packet.ray.id[k] = r.id, packet.ray.flags[k] = r.flags;
+    packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+    packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+}
+
 /// How far beyond the rounding-error bound of a hit point a spawned ray starts. The bound
 /// (pbrt-v4 section 6.8.6) covers the error of the point itself; the intersectors add their own
 /// (Embree's triangle test subtracts the origin from the vertices first; the sphere test's roots

@@ -14,6 +14,8 @@ enum class LoggedRayKind : uint8_t {
     Closest,          ///< rtcIntersect1, incoherent (bounce rays)
     ClosestCoherent,  ///< rtcIntersect1 with the coherent hint (camera rays)
     Occlusion,        ///< rtcOccluded1 (shadow rays)
+    PacketStart,      ///< first ray of an rtcIntersect8 packet (camera rays, coherent hint)
+    PacketLane,       ///< a further ray of the packet that the last PacketStart began
 };
 
 struct RayLog {

@@ -41,20 +41,50 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
     rtcIntersect1(m_rtc, &context, &rh);
     if (rh.hit.geomID == RTC_INVALID_GEOMETRY_ID) return false;
 
-    hit.t = rh.ray.tfar;
+    rebuild_hit(ray, rh.hit.geomID, rh.hit.primID, rh.hit.u, rh.hit.v, rh.ray.tfar, hit);
+    return true;
+}
+
+void Scene::intersect_packet(const Ray* rays, int count, SurfaceHit* hits, bool* found,
+                             TraceCounters& counters) const {
+    MIST_DCHECK(count >= 1 && count <= kPacketSize);
+    counters.rays += uint64_t(count);
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(32) RTCRayHit8 rh;
+    alignas(32) int valid[kPacketSize];
+    for (int i = 0; i < kPacketSize; ++i) {
+        // Unused lanes repeat ray 0 (valid = 0: Embree does not trace them).
+        const RTCRay r = to_rtc(rays[i < count ? i : 0]);
+        valid[i] = i < count ? -1 : 0;
+        set_packet_lane(rh, i, r);
+        if (counters.log && i < count) [[unlikely]]
+            counters.log->add(r, i == 0 ? LoggedRayKind::PacketStart : LoggedRayKind::PacketLane);
+    }
+    rtcIntersect8(valid, m_rtc, &context, &rh);
+    for (int i = 0; i < count; ++i) {
+        found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
+        if (found[i])
+            rebuild_hit(rays[i], rh.hit.geomID[i], rh.hit.primID[i], rh.hit.u[i], rh.hit.v[i],
+                        rh.ray.tfar[i], hits[i]);
+    }
+}
+
+void Scene::rebuild_hit(const Ray& ray, uint32_t geom_id, uint32_t prim, float u, float v,
+                        float t, SurfaceHit& hit) const {
+    hit.t = t;
     hit.light = -1;
-    const GeometryRecord& g = geometries[rh.hit.geomID];
-    const uint32_t prim = rh.hit.primID;
+    const GeometryRecord& g = geometries[geom_id];
     switch (g.kind) {
         case GeometryKind::Mesh: {
             const MeshData& m = meshes[g.index];
             const auto& tri = m.triangles[prim];
-            triangle_point(m.positions[tri[0]], m.positions[tri[1]], m.positions[tri[2]], rh.hit.u,
-                           rh.hit.v, hit);
+            triangle_point(m.positions[tri[0]], m.positions[tri[1]], m.positions[tri[2]], u, v,
+                           hit);
             hit.ng = m.face_normals[prim];
             hit.ns = hit.ng;
             if (!m.normals.empty()) {
-                const float u = rh.hit.u, v = rh.hit.v;
                 const Vec3f n = m.normals[tri[0]] * (1.0f - u - v) + m.normals[tri[1]] * u +
                                 m.normals[tri[2]] * v;
                 const float len = length(n);
@@ -64,7 +94,7 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
             break;
         }
         case GeometryKind::Spheres:
-            sphere_hit(spheres[prim], ray, hit.t, hit);
+            sphere_hit(spheres[prim], ray, t, hit);
             break;
         case GeometryKind::QuadLights: {
             const uint32_t k = prim / 2;
@@ -72,9 +102,9 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
             const Vec3f a = q.corner, b = q.corner + q.edge_ab,
                         c = q.corner + q.edge_ab + q.edge_ac, d = q.corner + q.edge_ac;
             if (prim % 2 == 0) {
-                triangle_point(a, b, c, rh.hit.u, rh.hit.v, hit);
+                triangle_point(a, b, c, u, v, hit);
             } else {
-                triangle_point(a, c, d, rh.hit.u, rh.hit.v, hit);
+                triangle_point(a, c, d, u, v, hit);
             }
             hit.ng = q.normal;
             hit.ns = q.normal;
@@ -83,7 +113,6 @@ bool Scene::intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
             break;
         }
     }
-    return true;
 }
 
 bool Scene::occluded(const Ray& ray, TraceCounters& counters) const {

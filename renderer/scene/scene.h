@@ -82,6 +82,11 @@ class Scene {
     /// Closest hit. `coherent` marks camera rays (Embree's coherent context hint).
     bool intersect(const Ray& ray, SurfaceHit& hit, TraceCounters& counters,
                    bool coherent = false) const;
+    /// Closest hits of `count` (1 to kPacketSize) coherent rays, traced as one rtcIntersect8
+    /// packet: found[i] tells whether rays[i] hit, and then hits[i] is what intersect() gives.
+    static constexpr int kPacketSize = 8;
+    void intersect_packet(const Ray* rays, int count, SurfaceHit* hits, bool* found,
+                          TraceCounters& counters) const;
     /// Any hit in (tnear, tfar).
     bool occluded(const Ray& ray, TraceCounters& counters) const;
 
@@ -94,6 +99,9 @@ class Scene {
 
   private:
     friend std::unique_ptr<Scene> build_scene(const SceneDesc& desc);
+    /// The hit on primitive `prim` of geometry `geom_id` at (u, v), t along `ray`.
+    void rebuild_hit(const Ray& ray, uint32_t geom_id, uint32_t prim, float u, float v, float t,
+                     SurfaceHit& hit) const;
     RTCScene m_rtc = nullptr;
     LightSampler m_uniform_sampler;
     LightSampler m_power_sampler;

@@ -15,6 +15,7 @@ namespace {
 
 struct KindCounts {
     uint64_t closest = 0, coherent = 0, occlusion = 0;
+    uint64_t camera = 0, packets = 0;  ///< camera rays (packet lanes) and packets
 };
 
 KindCounts count_kinds(const PassRayLogs& logs) {
@@ -25,6 +26,9 @@ KindCounts count_kinds(const PassRayLogs& logs) {
             k.closest += kind == LoggedRayKind::Closest;
             k.coherent += kind == LoggedRayKind::ClosestCoherent;
             k.occlusion += kind == LoggedRayKind::Occlusion;
+            k.packets += kind == LoggedRayKind::PacketStart;
+            k.camera +=
+                kind == LoggedRayKind::PacketStart || kind == LoggedRayKind::PacketLane;
         }
     }
     return k;
@@ -49,7 +53,9 @@ TEST(RayLog, HoldsEveryRayThePassTracesByKind) {
         ASSERT_EQ(logs.tiles.size(), 6u);
         EXPECT_EQ(logs.ray_count(), rendered.rays);
         const KindCounts k = count_kinds(logs);
-        EXPECT_EQ(k.coherent, 40u * 24u * 4u);  // one camera ray per sample
+        EXPECT_EQ(k.camera, 40u * 24u * 4u);  // one camera ray per sample,
+        EXPECT_EQ(k.packets, 40u * 24u);      // the 4 samples of a pixel in one packet
+        EXPECT_EQ(k.coherent, 0u);            // no single coherent rays
         EXPECT_GT(k.closest, 0u);
         if (std::string(nee) == "off")
             EXPECT_EQ(k.occlusion, 0u);  // no delta lights: no shadow rays
@@ -67,7 +73,7 @@ TEST(RayLog, HoldsEveryRayThePassTracesByKind) {
         half.tile_stride = 2;
         record_pass_rays(*scene, settings, 0, 4, half);
         ASSERT_EQ(half.tiles.size(), 3u);
-        EXPECT_EQ(count_kinds(half).coherent, (16u * 16u + 8u * 16u + 16u * 8u) * 4u);
+        EXPECT_EQ(count_kinds(half).camera, (16u * 16u + 8u * 16u + 16u * 8u) * 4u);
     }
 }
 
