@@ -6,7 +6,9 @@
 // The rays: one camera ray per sample through a jittered position in each pixel, and, for each
 // camera ray that hits, one cosine-distributed bounce ray from the hit point (the distribution
 // of a diffuse path's first bounce). They are generated once, untimed, then traced in passes
-// over TBB threads of the calling arena until `min_seconds` of tracing are spent.
+// over TBB threads of the calling arena until `min_seconds` of tracing are spent. The camera
+// rays are also traced in 8-ray rtcIntersect8 packets, as the renderer traces them (reported
+// apart; the combined figure stays rtcIntersect1's).
 #include <cstdint>
 
 #include "renderer/scene/ray_log.h"

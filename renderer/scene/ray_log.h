@@ -12,7 +12,7 @@ namespace mist {
 
 enum class LoggedRayKind : uint8_t {
     Closest,          ///< rtcIntersect1, incoherent (bounce rays)
-    ClosestCoherent,  ///< rtcIntersect1 with the coherent hint (camera rays)
+    ClosestCoherent,  ///< rtcIntersect1 with the coherent hint (Scene::intersect(.., true))
     Occlusion,        ///< rtcOccluded1 (shadow rays)
     PacketStart,      ///< first ray of an rtcIntersect8 packet (camera rays, coherent hint)
     PacketLane,       ///< a further ray of the packet that the last PacketStart began
