@@ -9,7 +9,7 @@
 namespace mist {
 
 inline RadianceSample direct_li(const IntegratorContext& ctx, const CameraHit& camera,
-                        Sampler& sampler) {
+                                Sampler& sampler) {
     RadianceSample out;
     if (!camera.found) return out;
     const SurfaceHit& hit = camera.hit;

@@ -71,8 +71,8 @@ void Scene::intersect_packet(const Ray* rays, int count, SurfaceHit* hits, bool*
     }
 }
 
-void Scene::rebuild_hit(const Ray& ray, uint32_t geom_id, uint32_t prim, float u, float v,
-                        float t, SurfaceHit& hit) const {
+void Scene::rebuild_hit(const Ray& ray, uint32_t geom_id, uint32_t prim, float u, float v, float t,
+                        SurfaceHit& hit) const {
     hit.t = t;
     hit.light = -1;
     const GeometryRecord& g = geometries[geom_id];

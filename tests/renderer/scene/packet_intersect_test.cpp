@@ -37,8 +37,8 @@ TEST(PacketIntersect, FindsWhatSingleRaysFindForEveryPacketSize) {
         Ray rays[Scene::kPacketSize];
         // Rays through random film positions (some leave the box through its open sides).
         for (int k = 0; k < count; ++k)
-            rays[k] = scene->camera.generate_ray(rng.next_float() * 32.0f,
-                                                 rng.next_float() * 24.0f);
+            rays[k] =
+                scene->camera.generate_ray(rng.next_float() * 32.0f, rng.next_float() * 24.0f);
         SurfaceHit packet_hits[Scene::kPacketSize];
         bool found[Scene::kPacketSize];
         scene->intersect_packet(rays, count, packet_hits, found, packet_counters);

@@ -27,8 +27,7 @@ KindCounts count_kinds(const PassRayLogs& logs) {
             k.coherent += kind == LoggedRayKind::ClosestCoherent;
             k.occlusion += kind == LoggedRayKind::Occlusion;
             k.packets += kind == LoggedRayKind::PacketStart;
-            k.camera +=
-                kind == LoggedRayKind::PacketStart || kind == LoggedRayKind::PacketLane;
+            k.camera += kind == LoggedRayKind::PacketStart || kind == LoggedRayKind::PacketLane;
         }
     }
     return k;
