@@ -49,19 +49,11 @@ double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, u
     return s;
 }
 
-/// rtcIntersect8 of `count` (1 to 8) logged camera rays, as Scene::intersect_packet traces them;
-/// returns the hits.
+/// `count` (1 to kRayPacketSize) camera rays as one packet, as Scene::intersect_packet traces
+/// them; returns the hits.
 uint64_t replay_packet(RTCScene rtc, const RTCRay* rays, size_t count) {
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
     alignas(32) RTCRayHit8 rh;
-    alignas(32) int valid[8];
-    for (int k = 0; k < 8; ++k) {
-        valid[k] = size_t(k) < count ? -1 : 0;
-        set_packet_lane(rh, k, rays[size_t(k) < count ? k : 0]);
-    }
-    rtcIntersect8(valid, rtc, &context, &rh);
+    intersect_packet8(rtc, rays, int(count), rh);
     uint64_t hits = 0;
     for (size_t k = 0; k < count; ++k) hits += rh.hit.geomID[k] != RTC_INVALID_GEOMETRY_ID;
     return hits;
@@ -72,12 +64,13 @@ uint64_t replay_packet(RTCScene rtc, const RTCRay* rays, size_t count) {
 double trace_all_packets8(RTCScene rtc, const std::vector<RTCRay>& rays, uint64_t& hits) {
     std::atomic<uint64_t> total{0};
     const auto t0 = Clock::now();
-    tbb::parallel_for(tbb::blocked_range<size_t>(0, (rays.size() + 7) / 8, 128),
+    constexpr size_t kN = kRayPacketSize;
+    tbb::parallel_for(tbb::blocked_range<size_t>(0, (rays.size() + kN - 1) / kN, 128),
                       [&](const tbb::blocked_range<size_t>& r) {
                           uint64_t local = 0;
                           for (size_t g = r.begin(); g != r.end(); ++g)
-                              local += replay_packet(rtc, &rays[g * 8],
-                                                     std::min<size_t>(8, rays.size() - g * 8));
+                              local += replay_packet(rtc, &rays[g * kN],
+                                                     std::min(kN, rays.size() - g * kN));
                           total += local;
                       });
     const double s = std::chrono::duration<double>(Clock::now() - t0).count();
@@ -93,7 +86,7 @@ uint64_t replay_tile(RTCScene rtc, const RayLog& log) {
         const LoggedRayKind kind = log.kinds[i];
         if (kind == LoggedRayKind::PacketStart || kind == LoggedRayKind::PacketLane) {
             size_t n = 1;
-            while (n < 8 && i + n < log.rays.size() &&
+            while (n < size_t(kRayPacketSize) && i + n < log.rays.size() &&
                    log.kinds[i + n] == LoggedRayKind::PacketLane)
                 ++n;
             hits += replay_packet(rtc, &log.rays[i], n);

@@ -40,14 +40,27 @@ MIST_FORCE_INLINE RTCRay to_rtc(const Ray& r) {
     return ray;
 }
 
-/// Writes `r` into lane `k` of an 8-ray packet, its hit cleared (rtcIntersect8).
-MIST_FORCE_INLINE void set_packet_lane(RTCRayHit8& packet, int k, const RTCRay& r) {
-    packet.ray.org_x[k] = r.org_x, packet.ray.org_y[k] = r.org_y, packet.ray.org_z[k] = r.org_z;
-    packet.ray.dir_x[k] = r.dir_x, packet.ray.dir_y[k] = r.dir_y, packet.ray.dir_z[k] = r.dir_z;
-    packet.ray.tnear[k] = r.tnear, packet.ray.tfar[k] = r.tfar, packet.ray.time[k] = r.time;
-    packet.ray.mask[k] = r.mask, packet.ray.id[k] = r.id, packet.ray.flags[k] = r.flags;
-    packet.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-    packet.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+inline constexpr int kRayPacketSize = 8;
+
+/// Closest hits of rays[0 .. count) (count 1 to kRayPacketSize) as one rtcIntersect8 packet
+/// with the coherent hint (camera rays): the renderer's and mist bench's replay's one way of
+/// tracing a packet. Lanes from `count` on are masked off; `out.hit.geomID[k]` tells a hit.
+inline void intersect_packet8(RTCScene scene, const RTCRay* rays, int count, RTCRayHit8& out) {
+    RTCIntersectContext context;
+    rtcInitIntersectContext(&context);
+    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
+    alignas(32) int valid[kRayPacketSize];
+    for (int k = 0; k < kRayPacketSize; ++k) {
+        valid[k] = k < count ? -1 : 0;
+        const RTCRay& r = rays[k < count ? k : 0];  // masked lanes repeat ray 0
+        out.ray.org_x[k] = r.org_x, out.ray.org_y[k] = r.org_y, out.ray.org_z[k] = r.org_z;
+        out.ray.dir_x[k] = r.dir_x, out.ray.dir_y[k] = r.dir_y, out.ray.dir_z[k] = r.dir_z;
+        out.ray.tnear[k] = r.tnear, out.ray.tfar[k] = r.tfar, out.ray.time[k] = r.time;
+        out.ray.mask[k] = r.mask, out.ray.id[k] = r.id, out.ray.flags[k] = r.flags;
+        out.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+        out.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+    }
+    rtcIntersect8(valid, scene, &context, &out);
 }
 
 /// How far beyond the rounding-error bound of a hit point a spawned ray starts. The bound

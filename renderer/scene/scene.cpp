@@ -49,20 +49,15 @@ void Scene::intersect_packet(const Ray* rays, int count, SurfaceHit* hits, bool*
                              TraceCounters& counters) const {
     MIST_DCHECK(count >= 1 && count <= kPacketSize);
     counters.rays += uint64_t(count);
-    RTCIntersectContext context;
-    rtcInitIntersectContext(&context);
-    context.flags = RTC_INTERSECT_CONTEXT_FLAG_COHERENT;
-    alignas(32) RTCRayHit8 rh;
-    alignas(32) int valid[kPacketSize];
-    for (int i = 0; i < kPacketSize; ++i) {
-        // Unused lanes repeat ray 0 (valid = 0: Embree does not trace them).
-        const RTCRay r = to_rtc(rays[i < count ? i : 0]);
-        valid[i] = i < count ? -1 : 0;
-        set_packet_lane(rh, i, r);
-        if (counters.log && i < count) [[unlikely]]
-            counters.log->add(r, i == 0 ? LoggedRayKind::PacketStart : LoggedRayKind::PacketLane);
+    RTCRay packet[kPacketSize];
+    for (int i = 0; i < count; ++i) {
+        packet[i] = to_rtc(rays[i]);
+        if (counters.log) [[unlikely]]
+            counters.log->add(packet[i],
+                              i == 0 ? LoggedRayKind::PacketStart : LoggedRayKind::PacketLane);
     }
-    rtcIntersect8(valid, m_rtc, &context, &rh);
+    alignas(32) RTCRayHit8 rh;
+    intersect_packet8(m_rtc, packet, count, rh);
     for (int i = 0; i < count; ++i) {
         found[i] = rh.hit.geomID[i] != RTC_INVALID_GEOMETRY_ID;
         if (found[i])

@@ -84,7 +84,7 @@ class Scene {
                    bool coherent = false) const;
     /// Closest hits of `count` (1 to kPacketSize) coherent rays, traced as one rtcIntersect8
     /// packet: found[i] tells whether rays[i] hit, and then hits[i] is what intersect() gives.
-    static constexpr int kPacketSize = 8;
+    static constexpr int kPacketSize = kRayPacketSize;
     void intersect_packet(const Ray* rays, int count, SurfaceHit* hits, bool* found,
                           TraceCounters& counters) const;
     /// Any hit in (tnear, tfar).
