@@ -439,6 +439,13 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
 }
 
 void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
+    // Stage checkpoints: an interrupted comparison goes on from its completed passes. A job that
+    // ends in any other way (done, canceled, failed) will not go on: its checkpoints go with it.
+    const std::filesystem::path checkpoint_dir = job_dir(job.id) / "checkpoints";
+    const auto drop_checkpoints = [&] {
+        std::error_code ec;
+        std::filesystem::remove_all(checkpoint_dir, ec);
+    };
     try {
         SceneJsonOptions options;
         options.base_dir = m_config.scenes_dir;
@@ -447,11 +454,8 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         if (req.reference_job > 0) creq.reference.file = job_dir(req.reference_job) / "image.exr";
         creq.threads = m_config.render_threads > 0 ? m_config.render_threads
                                                    : tbb::this_task_arena::max_concurrency();
-        // Stage checkpoints: an interrupted comparison goes on from its completed passes.
         const std::filesystem::path dir = job_dir(job.id);
-        creq.checkpoint_dir = dir / "checkpoints";
-        std::error_code ec;
-        const auto drop_checkpoints = [&] { std::filesystem::remove_all(creq.checkpoint_dir, ec); };
+        creq.checkpoint_dir = checkpoint_dir;
 
         const std::vector<int64_t> units = comparison_stage_units(req);
         const bool timed = req.budget.seconds > 0;
@@ -505,8 +509,10 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         job.spp_done = job.spp_total;
         finish(job, JobStatus::Succeeded, "", "");
     } catch (const InputError& e) {
+        drop_checkpoints();
         finish(job, JobStatus::Failed, "invalid_request", e.what());
     } catch (const std::exception& e) {
+        drop_checkpoints();
         finish(job, JobStatus::Failed, "internal_error", e.what());
     }
 }

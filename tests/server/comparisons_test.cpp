@@ -315,6 +315,30 @@ TEST(ServerComparisons, ResumesFromItsCheckpointsAfterAShutdown) {
     EXPECT_EQ(server.get("/v1/comparisons/" + std::to_string(id) + "/report.json").status, 200);
 }
 
+// A comparison that fails after a restart (here: its reference job's image is gone) will not go
+// on: its checkpoints go with it instead of staying on disk until the job is deleted.
+TEST(ServerComparisons, FailingAfterARestartDropsItsCheckpoints) {
+    const fs::path dir = fresh_test_dir();
+    MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
+    server.start();
+    const int64_t ref = job_id(server.submit(cornell_job(32, 32, 4, 3)));
+    ASSERT_EQ(server.wait_finished(ref)["status"], "succeeded");
+    json body = long_comparison(65536);
+    body["reference"] = {{"job", ref}};
+    const int64_t id = submit_comparison(server, body);
+    wait_comparison(
+        server, id, [](const json& j) { return j["progress"]["done"].get<int64_t>() > 0; }, 20);
+    EXPECT_EQ(server.terminate(), 0);
+    const fs::path checkpoints = dir / "data" / "jobs" / std::to_string(id) / "checkpoints";
+    ASSERT_TRUE(fs::exists(checkpoints / "stage-0.json"));
+    ASSERT_TRUE(fs::remove(dir / "data" / "jobs" / std::to_string(ref) / "image.exr"));
+
+    server.start();
+    const json done = wait_comparison_finished(server, id, 30);
+    EXPECT_EQ(done["status"], "failed") << done.dump();
+    EXPECT_FALSE(fs::exists(checkpoints));
+}
+
 TEST(ServerComparisons, FinishesAfterKill9AndRestart) {
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
