@@ -35,6 +35,7 @@ double trace_all(RTCScene rtc, const std::vector<RTCRay>& rays, bool coherent, u
     const auto t0 = Clock::now();
     tbb::parallel_for(tbb::blocked_range<size_t>(0, rays.size(), 1024),
                       [&](const tbb::blocked_range<size_t>& r) {
+                          FtzDazScope ftz;  // as in the render threads
                           RTCIntersectContext context;
                           rtcInitIntersectContext(&context);
                           context.flags = coherent ? RTC_INTERSECT_CONTEXT_FLAG_COHERENT
@@ -67,6 +68,7 @@ double trace_all_packets8(RTCScene rtc, const std::vector<RTCRay>& rays, uint64_
     constexpr size_t kN = kRayPacketSize;
     tbb::parallel_for(tbb::blocked_range<size_t>(0, (rays.size() + kN - 1) / kN, 128),
                       [&](const tbb::blocked_range<size_t>& r) {
+                          FtzDazScope ftz;  // as in the render threads
                           uint64_t local = 0;
                           for (size_t g = r.begin(); g != r.end(); ++g)
                               local += replay_packet(rtc, &rays[g * kN],
