@@ -451,7 +451,13 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         options.base_dir = m_config.scenes_dir;
         const ComparisonJobRequest req = comparison_request_from_spec(job.spec, options);
         ComparisonRequest creq = req.to_comparison();
-        if (req.reference_job > 0) creq.reference.file = job_dir(req.reference_job) / "image.exr";
+        if (req.reference_job > 0) {
+            creq.reference.file = job_dir(req.reference_job) / "image.exr";
+            // Checked at submission too; it can have been deleted since.
+            if (!std::filesystem::exists(creq.reference.file))
+                throw InputError("/reference/job", "job " + std::to_string(req.reference_job) +
+                                                       " has no image.exr any more");
+        }
         creq.threads = m_config.render_threads > 0 ? m_config.render_threads
                                                    : tbb::this_task_arena::max_concurrency();
         const std::filesystem::path dir = job_dir(job.id);

@@ -336,6 +336,10 @@ TEST(ServerComparisons, FailingAfterARestartDropsItsCheckpoints) {
     server.start();
     const json done = wait_comparison_finished(server, id, 30);
     EXPECT_EQ(done["status"], "failed") << done.dump();
+    EXPECT_EQ(done.dump().find(dir.string()), std::string::npos) << "no server paths in the error";
+    EXPECT_NE(done.dump().find("/reference/job: job " + std::to_string(ref) + " has no image.exr"),
+              std::string::npos)
+        << done.dump();
     EXPECT_FALSE(fs::exists(checkpoints));
 }
 
