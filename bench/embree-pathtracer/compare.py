@@ -32,7 +32,7 @@ import time
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 sys.path.insert(0, HERE)
-from export_embree import ExportError, export_file  # noqa: E402
+from export_embree import ExportError, export_file, mist_convert  # noqa: E402
 
 DEFAULT_SCENES = [os.path.join(HERE, "scenes", "cornell_point.test")]
 
@@ -211,18 +211,20 @@ def main(argv=None):
     rows = []
     try:
         for scene, with_tutorial in [(s, True) for s in both] + [(s, False) for s in a.mist_only]:
-            out_dir = tempfile.mkdtemp(prefix="compare-", dir=a.work)
-            doc = json.loads(subprocess.run([a.mist, "convert", "--compact", scene], capture_output=True,
-                                            text=True, check=True).stdout)
+            doc = mist_convert(a.mist, scene)
             a.pixels = doc["camera"]["width"] * doc["camera"]["height"]
             a.scene = scene
-            renderers = [mist_renderer(a.mist, scene, out_dir)]
-            if with_tutorial:
-                xml = os.path.join(out_dir, os.path.splitext(os.path.basename(scene))[0] + ".xml")
-                renderers.append(tutorial_renderer(a.pathtracer, export_file(a.mist, scene, xml), out_dir))
-            rows += ratio_rows(scene, measure(renderers, shim, a, out_dir))
-            shutil.rmtree(out_dir)
-    except (ExportError, RunError, subprocess.CalledProcessError) as e:
+            out_dir = tempfile.mkdtemp(prefix="compare-", dir=a.work)
+            try:
+                renderers = [mist_renderer(a.mist, scene, out_dir)]
+                if with_tutorial:
+                    xml = os.path.join(out_dir, os.path.splitext(os.path.basename(scene))[0] + ".xml")
+                    renderers.append(tutorial_renderer(a.pathtracer, export_file(a.mist, scene, xml),
+                                                       out_dir))
+                rows += ratio_rows(scene, measure(renderers, shim, a, out_dir))
+            finally:
+                shutil.rmtree(out_dir)
+    except (ExportError, RunError) as e:
         problems = e.problems if isinstance(e, ExportError) else [str(e)]
         for problem in problems:
             print(problem, file=sys.stderr)

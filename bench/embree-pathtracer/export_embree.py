@@ -23,7 +23,7 @@ import os
 import sys
 
 sys.path.insert(0, os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "cycles"))
-from export_blender import ExportError, mist_convert  # noqa: E402
+from export_blender import ExportError, mist_convert  # noqa: E402,F401 (compare.py uses both)
 from scene_locations import scan  # noqa: E402
 
 
