@@ -14,7 +14,11 @@ Film read_reference_exr(const std::filesystem::path& path, int width, int height
     try {
         img = read_image(path);
     } catch (const std::exception& e) {
-        throw InputError(where, e.what());
+        // read_image's message starts with the path, which `where` names already.
+        std::string message = e.what();
+        const std::string prefix = path.string() + ": ";
+        if (message.rfind(prefix, 0) == 0) message.erase(0, prefix.size());
+        throw InputError(where, message);
     }
     const int r = img.channel_index("R"), g = img.channel_index("G"), b = img.channel_index("B");
     if (r < 0 || g < 0 || b < 0) throw InputError(where, "the reference has no R, G, B channels");

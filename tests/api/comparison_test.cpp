@@ -337,7 +337,16 @@ TEST(Comparison, UploadedReferenceOfTheWrongSizeIsAnInputError) {
     const fs::path p = test::output_dir() / "comparison_wrong_size.exr";
     write_image(p, Film(3, 3, false), 2.2f);
     EXPECT_THROW(read_reference_exr(p, 16, 12), InputError);
-    EXPECT_THROW(read_reference_exr(test::output_dir() / "missing.exr", 16, 12), InputError);
+    const fs::path missing = test::output_dir() / "missing.exr";
+    try {
+        read_reference_exr(missing, 16, 12);
+        ADD_FAILURE() << "a missing reference was read";
+    } catch (const InputError& e) {
+        // Located once: the location names the file, the message does not repeat it in front.
+        const std::string what = e.what();
+        EXPECT_EQ(what.rfind("--reference " + missing.string() + ": cannot read image: ", 0), 0u)
+            << what;
+    }
 }
 
 // A comparison interrupted twice (in the reference, then in the second strategy) and run again
