@@ -114,6 +114,9 @@ def measure(renderers, shim, a, out_dir):
             record = min(a.record, share)
             env = {"MIST_RAY_SHIM_RECORD": str(record), "MIST_RAY_SHIM_SKIP": str(share),
                    "MIST_RAY_SHIM_REPEAT": "3"}
+            # The tutorial's filter functions assume one ray per call: streams for mist only.
+            if a.stream > 1 and r.name == "mist":
+                env["MIST_RAY_SHIM_STREAM"] = str(a.stream)
             best = None
             for _ in range(a.replays):
                 _, report = run_counted(pinned(r.command(a.spp_high, threads), threads, a), shim, env,
@@ -123,8 +126,10 @@ def measure(renderers, shim, a, out_dir):
                     raise RunError(f"{a.scene}: {r.name}: {len(replays)} of {threads} threads "
                                    f"recorded {record} rays: raise --spp-high")
                 rate = sum(x["mrays_per_second"] for x in replays)
+                stream_rate = sum(x["stream_mrays_per_second"] for x in replays)
                 if best is None or rate > best["mrays_per_second"]:
-                    best = {"mrays_per_second": rate, "threads": replays}
+                    best = {"mrays_per_second": rate, "threads": replays,
+                            "stream_mrays_per_second": stream_rate or None}
             results[r.name]["threads"][str(threads)] = {
                 "rays_low": rays[(r.name, a.spp_low)], "rays_high": total,
                 "seconds_low": times[(r.name, a.spp_low)],
@@ -145,6 +150,7 @@ def ratio_rows(scene, results):
             row[f"mrays_{threads}"] = rate
             row[f"embree_alone_{threads}"] = alone
             row[f"ratio_{threads}"] = rate / alone if rate else None
+            row[f"embree_alone_stream_{threads}"] = t["embree_alone"]["stream_mrays_per_second"]
         if "1" in res["threads"] and "2" in res["threads"]:
             one, two = res["threads"]["1"]["mrays_per_second"], res["threads"]["2"]["mrays_per_second"]
             row["scaling_1_to_2"] = two / one if one and two else None
@@ -157,10 +163,12 @@ def fmt(x, spec=".2f"):
     return "-" if x is None else format(x, spec)
 
 
-def print_table(rows, threads):
+def print_table(rows, threads, stream):
     head = ["scene", "renderer", "rays/path"]
     for t in threads:
         head += [f"Mrays/s {t}t", f"Embree alone {t}t", f"ratio {t}t"]
+        if stream > 1:
+            head.append(f"Embree alone, streams of {stream}, {t}t")
     if 1 in threads and 2 in threads:
         head.append("1->2 threads")
     print("| " + " | ".join(head) + " |")
@@ -169,6 +177,8 @@ def print_table(rows, threads):
         cells = [os.path.basename(r["scene"]), r["renderer"], fmt(r["rays_per_path"])]
         for t in threads:
             cells += [fmt(r.get(f"mrays_{t}")), fmt(r.get(f"embree_alone_{t}")), fmt(r.get(f"ratio_{t}"))]
+            if stream > 1:
+                cells.append(fmt(r.get(f"embree_alone_stream_{t}")))
         if 1 in threads and 2 in threads:
             cells.append(fmt(r.get("scaling_1_to_2")))
         print("| " + " | ".join(cells) + " |")
@@ -190,6 +200,9 @@ def main(argv=None):
     p.add_argument("--record", type=int, default=2_000_000,
                    help="rays per thread to record and replay (at most a quarter of its share)")
     p.add_argument("--replays", type=int, default=3, help="recording runs (fastest replay kept)")
+    p.add_argument("--stream", type=int, default=0,
+                   help="also replay mist's single rays as streams of this many (rtcIntersect1M / "
+                        "rtcOccluded1M, each kind in order), as a wavefront renderer would")
     p.add_argument("--work", default="build/embree-pathtracer", help="folder for images and XML")
     p.add_argument("-o", "--output", help="JSON results file")
     a = p.parse_args(argv)
@@ -229,11 +242,11 @@ def main(argv=None):
         for problem in problems:
             print(problem, file=sys.stderr)
         return 2
-    print_table(rows, a.threads)
+    print_table(rows, a.threads, a.stream)
     if a.output:
         machine = {"cpu": platform.processor() or platform.machine(), "cores": os.cpu_count()}
         settings = {k: getattr(a, k) for k in ("spp_low", "spp_high", "threads", "repeats", "record",
-                                               "replays", "cpu")}
+                                               "replays", "cpu", "stream")}
         with open(a.output, "w") as f:
             json.dump({"machine": machine, "settings": settings, "rows": rows}, f, indent=2)
     return 0

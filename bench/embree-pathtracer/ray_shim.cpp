@@ -14,6 +14,10 @@
 //                         recording comes from the middle of a render, not its first pixels or
 //                         passes
 //   MIST_RAY_SHIM_REPEAT  replays of the recordings, the fastest is reported (default 3)
+//   MIST_RAY_SHIM_STREAM  also replay the single rays as streams of up to this many (default 0:
+//                         not): rtcIntersect1M for the closest-hit rays and rtcOccluded1M for the
+//                         shadow rays, each kind in its recorded order, as a wavefront renderer
+//                         would trace them ("stream_seconds")
 //
 // The replay runs when the renderer releases the recorded scene (rtcReleaseScene), so after its
 // render, never during it: one replay thread per thread that recorded, all started together, with
@@ -112,6 +116,15 @@ struct ReplayResult {
     int thread = 0;
     std::uint64_t intersect = 0, occluded = 0, packets = 0, packet_lanes = 0;
     double best_seconds = 0.0;
+    double best_stream_seconds = 0.0;  ///< 0: no stream replay
+};
+
+// Embree's tutorials extend the context with one user pointer (IntersectContext::userRayExt) that
+// their occlusion filter writes a transparency through; the recorded one pointed into a stack frame
+// long gone, so a replay gives every call a scratch block instead.
+struct ExtendedContext {
+    RTCIntersectContext context;
+    void* user;
 };
 
 /// One thread's recording: N rays in the order it traced them, after it let MIST_RAY_SHIM_SKIP
@@ -179,14 +192,6 @@ class Recording {
         const Intersect1Fn intersect1 = real_intersect1();
         const Occluded1Fn occluded1 = real_occluded1();
         const Intersect8Fn intersect8 = real_intersect8();
-        // Embree's tutorials extend the context with one user pointer
-        // (IntersectContext::userRayExt) that their occlusion filter writes a transparency through;
-        // the recorded one pointed into a stack frame long gone, so the replay gives every call
-        // this scratch block instead.
-        struct ExtendedContext {
-            RTCIntersectContext context;
-            void* user;
-        };
         alignas(64) float scratch[16] = {};
         const auto start = std::chrono::steady_clock::now();
         unsigned checksum = 0;
@@ -216,6 +221,67 @@ class Recording {
         }
         const auto stop = std::chrono::steady_clock::now();
         m_checksum += checksum;  // keeps the results observable
+        return std::chrono::duration<double>(stop - start).count();
+    }
+
+    /// The recording again with its single rays in streams of up to `stream` rays per call, each
+    /// kind (closest hit, shadow) in its recorded order, the context of a stream's first ray for
+    /// all of it; packets as recorded. Returns the wall seconds.
+    double replay_streams_once(std::size_t stream) {
+        using Intersect1MFn =
+            void (*)(RTCScene, RTCIntersectContext*, RTCRayHit*, unsigned, size_t);
+        using Occluded1MFn = void (*)(RTCScene, RTCIntersectContext*, RTCRay*, unsigned, size_t);
+        static const auto intersect1m = next_symbol<Intersect1MFn>("rtcIntersect1M");
+        static const auto occluded1m = next_symbol<Occluded1MFn>("rtcOccluded1M");
+        std::vector<RTCRayHit> hits(stream);
+        std::vector<RTCRay> shadows(stream);
+        alignas(64) float scratch[16] = {};
+        unsigned checksum = 0;
+        const auto start = std::chrono::steady_clock::now();
+        for (const Kind kind : {Kind::Packet, Kind::Intersect, Kind::Occluded}) {
+            std::size_t i = 0;
+            while (i < m_calls.size()) {
+                while (i < m_calls.size() && m_calls[i].kind != kind) ++i;
+                if (i == m_calls.size()) break;
+                const RecordedCall& first = m_calls[i];
+                ExtendedContext extended{first.context, scratch};
+                if (kind == Kind::Packet) {
+                    RecordedPacket packet = m_packets[first.index];
+                    for (int lane = 0; lane < 8; ++lane) {
+                        packet.rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+                        packet.rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+                    }
+                    real_intersect8()(packet.valid.data(), first.scene, &extended.context,
+                                      &packet.rays);
+                    checksum += packet.rays.hit.geomID[0];
+                    ++i;
+                    continue;
+                }
+                unsigned m = 0;
+                for (; i < m_calls.size() && m < stream; ++i) {
+                    const RecordedCall& call = m_calls[i];
+                    if (call.kind != kind || call.scene != first.scene) continue;
+                    if (kind == Kind::Intersect) {
+                        hits[m] = RTCRayHit{};
+                        hits[m].ray = m_rays[call.index];
+                        hits[m].hit.geomID = RTC_INVALID_GEOMETRY_ID;
+                        hits[m].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                    } else {
+                        shadows[m] = m_rays[call.index];
+                    }
+                    ++m;
+                }
+                if (kind == Kind::Intersect) {
+                    intersect1m(first.scene, &extended.context, hits.data(), m, sizeof(RTCRayHit));
+                    checksum += hits[0].hit.geomID;
+                } else {
+                    occluded1m(first.scene, &extended.context, shadows.data(), m, sizeof(RTCRay));
+                    checksum += shadows[0].tfar < 0.0f ? 1u : 0u;
+                }
+            }
+        }
+        const auto stop = std::chrono::steady_clock::now();
+        m_checksum += checksum;
         return std::chrono::duration<double>(stop - start).count();
     }
 
@@ -277,6 +343,7 @@ void replay_recordings_of(RTCScene scene) {
     }
     if (recordings.empty()) return;
     const std::size_t repeats = std::max<std::size_t>(1, env_size("MIST_RAY_SHIM_REPEAT", 3));
+    const std::size_t stream = env_size("MIST_RAY_SHIM_STREAM", 0);
     std::barrier round(static_cast<std::ptrdiff_t>(recordings.size()));
     std::vector<ReplayResult> results(recordings.size());
     std::vector<std::thread> threads;
@@ -287,6 +354,12 @@ void replay_recordings_of(RTCScene scene) {
                 round.arrive_and_wait();
                 const double seconds = recordings[i]->replay_once();
                 if (r == 0 || seconds < result.best_seconds) result.best_seconds = seconds;
+            }
+            for (std::size_t r = 0; stream > 1 && r < repeats; ++r) {
+                round.arrive_and_wait();
+                const double seconds = recordings[i]->replay_streams_once(stream);
+                if (r == 0 || seconds < result.best_stream_seconds)
+                    result.best_stream_seconds = seconds;
             }
             results[i] = result;
         });
@@ -324,12 +397,16 @@ std::string report_json() {
             buffer, sizeof buffer,
             "%s{\"thread\": %d, \"intersect\": %llu, \"occluded\": %llu, \"packets\": %llu, "
             "\"packet_lanes\": %llu, \"rays\": %llu, \"seconds\": %.6f, "
-            "\"mrays_per_second\": %.4f}",
+            "\"mrays_per_second\": %.4f, \"stream_seconds\": %.6f, "
+            "\"stream_mrays_per_second\": %.4f}",
             i == 0 ? "" : ", ", r.thread, static_cast<unsigned long long>(r.intersect),
             static_cast<unsigned long long>(r.occluded), static_cast<unsigned long long>(r.packets),
             static_cast<unsigned long long>(r.packet_lanes), static_cast<unsigned long long>(rays),
             r.best_seconds,
-            r.best_seconds > 0.0 ? static_cast<double>(rays) / r.best_seconds * 1e-6 : 0.0);
+            r.best_seconds > 0.0 ? static_cast<double>(rays) / r.best_seconds * 1e-6 : 0.0,
+            r.best_stream_seconds,
+            r.best_stream_seconds > 0.0 ? static_cast<double>(rays) / r.best_stream_seconds * 1e-6
+                                        : 0.0);
         json += buffer;
     }
     json += "]}\n";

@@ -142,6 +142,16 @@ class Shim(unittest.TestCase):
                              replay["intersect"] + replay["occluded"] + replay["packet_lanes"])
             self.assertGreater(replay["seconds"], 0.0)
 
+    def test_stream_replay_traces_the_same_recording(self):
+        report = under_shim(self.mist("--threads", "1"), self.work, MIST_RAY_SHIM_RECORD="20000",
+                            MIST_RAY_SHIM_SKIP="50000", MIST_RAY_SHIM_STREAM="32")
+        self.assertEqual(len(report["replay"]), 1)
+        self.assertGreater(report["replay"][0]["stream_seconds"], 0.0)
+        without = under_shim(self.mist("--threads", "1"), self.work, MIST_RAY_SHIM_RECORD="20000",
+                             MIST_RAY_SHIM_SKIP="50000")
+        self.assertEqual(without["replay"][0]["stream_seconds"], 0.0)
+        self.assertEqual(without["replay"][0]["rays"], report["replay"][0]["rays"])
+
     @unittest.skipUnless(shutil.which("pathtracer"), "Embree's tutorial is not installed")
     def test_embree_tutorial_renders_the_export_under_the_shim(self):
         xml = os.path.join(self.work, "cornell.xml")
