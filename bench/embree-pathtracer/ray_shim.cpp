@@ -128,7 +128,8 @@ struct ExtendedContext {
 };
 
 /// One thread's recording: N rays in the order it traced them, after it let MIST_RAY_SHIM_SKIP
-/// rays pass. Written only by its thread while recording; read by the replay after the render.
+/// rays pass, all of one scene (the first it recorded). Written only by its thread while recording;
+/// read by the replay after the render.
 class Recording {
   public:
     explicit Recording(int thread)
@@ -148,10 +149,10 @@ class Recording {
     }
 
     bool full() const { return m_ray_count.load(std::memory_order_acquire) >= m_limit; }
-    bool empty() const { return m_calls.empty(); }
     bool traced(RTCScene scene) const { return !m_calls.empty() && m_calls.front().scene == scene; }
 
     void add_ray(Kind kind, RTCScene scene, const RTCIntersectContext* context, const RTCRay& ray) {
+        if (!m_calls.empty() && scene != m_calls.front().scene) return;  // one scene per recording
         m_calls.push_back({kind, scene, *context, static_cast<std::uint32_t>(m_rays.size())});
         m_rays.push_back(ray);
         m_ray_count.store(m_ray_count.load(std::memory_order_relaxed) + 1,
@@ -160,6 +161,7 @@ class Recording {
 
     void add_packet(const int* valid, RTCScene scene, const RTCIntersectContext* context,
                     const RTCRayHit8& rays, int lanes) {
+        if (!m_calls.empty() && scene != m_calls.front().scene) return;  // one scene per recording
         RecordedPacket packet{};
         std::copy(valid, valid + 8, packet.valid.begin());
         packet.rays = rays;
@@ -260,7 +262,7 @@ class Recording {
                 unsigned m = 0;
                 for (; i < m_calls.size() && m < stream; ++i) {
                     const RecordedCall& call = m_calls[i];
-                    if (call.kind != kind || call.scene != first.scene) continue;
+                    if (call.kind != kind) continue;
                     if (kind == Kind::Intersect) {
                         hits[m] = RTCRayHit{};
                         hits[m].ray = m_rays[call.index];
