@@ -126,10 +126,13 @@ def measure(renderers, shim, a, out_dir):
                     raise RunError(f"{a.scene}: {r.name}: {len(replays)} of {threads} threads "
                                    f"recorded {record} rays: raise --spp-high")
                 rate = sum(x["mrays_per_second"] for x in replays)
-                stream_rate = sum(x["stream_mrays_per_second"] for x in replays)
+                stream_rate = sum(x["stream_mrays_per_second"] for x in replays) or None
                 if best is None or rate > best["mrays_per_second"]:
                     best = {"mrays_per_second": rate, "threads": replays,
-                            "stream_mrays_per_second": stream_rate or None}
+                            "stream_mrays_per_second": best and best["stream_mrays_per_second"]}
+                # The fastest stream replay of the runs, as the fastest single-ray one.
+                if stream_rate and stream_rate > (best["stream_mrays_per_second"] or 0):
+                    best["stream_mrays_per_second"] = stream_rate
             results[r.name]["threads"][str(threads)] = {
                 "rays_low": rays[(r.name, a.spp_low)], "rays_high": total,
                 "seconds_low": times[(r.name, a.spp_low)],
