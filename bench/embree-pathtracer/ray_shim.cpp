@@ -193,7 +193,6 @@ class Recording {
     double replay_once() {
         const Intersect1Fn intersect1 = real_intersect1();
         const Occluded1Fn occluded1 = real_occluded1();
-        const Intersect8Fn intersect8 = real_intersect8();
         alignas(64) float scratch[16] = {};
         const auto start = std::chrono::steady_clock::now();
         unsigned checksum = 0;
@@ -212,13 +211,7 @@ class Recording {
                 occluded1(call.scene, &context, &ray);
                 checksum += ray.tfar < 0.0f ? 1u : 0u;
             } else {
-                RecordedPacket packet = m_packets[call.index];
-                for (int lane = 0; lane < 8; ++lane) {
-                    packet.rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-                    packet.rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-                }
-                intersect8(packet.valid.data(), call.scene, &context, &packet.rays);
-                checksum += packet.rays.hit.geomID[0];
+                checksum += replay_packet(call, &context);
             }
         }
         const auto stop = std::chrono::steady_clock::now();
@@ -248,14 +241,7 @@ class Recording {
                 const RecordedCall& first = m_calls[i];
                 ExtendedContext extended{first.context, scratch};
                 if (kind == Kind::Packet) {
-                    RecordedPacket packet = m_packets[first.index];
-                    for (int lane = 0; lane < 8; ++lane) {
-                        packet.rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
-                        packet.rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
-                    }
-                    real_intersect8()(packet.valid.data(), first.scene, &extended.context,
-                                      &packet.rays);
-                    checksum += packet.rays.hit.geomID[0];
+                    checksum += replay_packet(first, &extended.context);
                     ++i;
                     continue;
                 }
@@ -295,6 +281,17 @@ class Recording {
     }
 
   private:
+    /// One recorded rtcIntersect8 packet traced again (fresh hits); returns a hit for the checksum.
+    unsigned replay_packet(const RecordedCall& call, RTCIntersectContext* context) const {
+        RecordedPacket packet = m_packets[call.index];
+        for (int lane = 0; lane < 8; ++lane) {
+            packet.rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
+            packet.rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
+        }
+        real_intersect8()(packet.valid.data(), call.scene, context, &packet.rays);
+        return packet.rays.hit.geomID[0];
+    }
+
     int m_thread;
     std::size_t m_skip;
     std::size_t m_skipped = 0;
