@@ -43,11 +43,6 @@
 
 namespace {
 
-using Intersect1Fn = void (*)(RTCScene, RTCIntersectContext*, RTCRayHit*);
-using Occluded1Fn = void (*)(RTCScene, RTCIntersectContext*, RTCRay*);
-using Intersect8Fn = void (*)(const int*, RTCScene, RTCIntersectContext*, RTCRayHit8*);
-using ReleaseSceneFn = void (*)(RTCScene);
-
 template <typename Fn>
 Fn next_symbol(const char* name) {
     void* symbol = dlsym(RTLD_NEXT, name);
@@ -59,21 +54,29 @@ Fn next_symbol(const char* name) {
     return reinterpret_cast<Fn>(symbol);
 }
 
-Intersect1Fn real_intersect1() {
-    static const Intersect1Fn fn = next_symbol<Intersect1Fn>("rtcIntersect1");
-    return fn;
+/// libembree3's own entry points, the ones this library stands in front of or replays with.
+struct EmbreeFunctions {
+    decltype(&rtcIntersect1) intersect1 = next_symbol<decltype(intersect1)>("rtcIntersect1");
+    decltype(&rtcOccluded1) occluded1 = next_symbol<decltype(occluded1)>("rtcOccluded1");
+    decltype(&rtcIntersect8) intersect8 = next_symbol<decltype(intersect8)>("rtcIntersect8");
+    decltype(&rtcIntersect1M) intersect1m = next_symbol<decltype(intersect1m)>("rtcIntersect1M");
+    decltype(&rtcOccluded1M) occluded1m = next_symbol<decltype(occluded1m)>("rtcOccluded1M");
+    decltype(&rtcReleaseScene) release_scene =
+        next_symbol<decltype(release_scene)>("rtcReleaseScene");
+};
+
+const EmbreeFunctions& embree() {
+    static const EmbreeFunctions functions;
+    return functions;
 }
-Occluded1Fn real_occluded1() {
-    static const Occluded1Fn fn = next_symbol<Occluded1Fn>("rtcOccluded1");
-    return fn;
-}
-Intersect8Fn real_intersect8() {
-    static const Intersect8Fn fn = next_symbol<Intersect8Fn>("rtcIntersect8");
-    return fn;
-}
-ReleaseSceneFn real_release_scene() {
-    static const ReleaseSceneFn fn = next_symbol<ReleaseSceneFn>("rtcReleaseScene");
-    return fn;
+
+/// A recorded ray ready to trace again: its hit cleared, as the renderer passed it.
+RTCRayHit fresh_hit(const RTCRay& ray) {
+    RTCRayHit rayhit{};
+    rayhit.ray = ray;
+    rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+    rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+    return rayhit;
 }
 
 std::size_t env_size(const char* name, std::size_t fallback) {
@@ -191,8 +194,7 @@ class Recording {
     /// Traces the recording again in a loop that does nothing else: a fresh copy of each ray (the
     /// call writes tfar and the hit), the recorded scene and context, results discarded.
     double replay_once() {
-        const Intersect1Fn intersect1 = real_intersect1();
-        const Occluded1Fn occluded1 = real_occluded1();
+        const EmbreeFunctions& real = embree();
         alignas(64) float scratch[16] = {};
         const auto start = std::chrono::steady_clock::now();
         unsigned checksum = 0;
@@ -200,15 +202,12 @@ class Recording {
             ExtendedContext extended{call.context, scratch};
             RTCIntersectContext& context = extended.context;
             if (call.kind == Kind::Intersect) {
-                RTCRayHit rayhit{};
-                rayhit.ray = m_rays[call.index];
-                rayhit.hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                rayhit.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
-                intersect1(call.scene, &context, &rayhit);
+                RTCRayHit rayhit = fresh_hit(m_rays[call.index]);
+                real.intersect1(call.scene, &context, &rayhit);
                 checksum += rayhit.hit.geomID;
             } else if (call.kind == Kind::Occluded) {
                 RTCRay ray = m_rays[call.index];
-                occluded1(call.scene, &context, &ray);
+                real.occluded1(call.scene, &context, &ray);
                 checksum += ray.tfar < 0.0f ? 1u : 0u;
             } else {
                 checksum += replay_packet(call, &context);
@@ -223,11 +222,7 @@ class Recording {
     /// kind (closest hit, shadow) in its recorded order, the context of a stream's first ray for
     /// all of it; packets as recorded. Returns the wall seconds.
     double replay_streams_once(std::size_t stream) {
-        using Intersect1MFn =
-            void (*)(RTCScene, RTCIntersectContext*, RTCRayHit*, unsigned, size_t);
-        using Occluded1MFn = void (*)(RTCScene, RTCIntersectContext*, RTCRay*, unsigned, size_t);
-        static const auto intersect1m = next_symbol<Intersect1MFn>("rtcIntersect1M");
-        static const auto occluded1m = next_symbol<Occluded1MFn>("rtcOccluded1M");
+        const EmbreeFunctions& real = embree();
         std::vector<RTCRayHit> hits(stream);
         std::vector<RTCRay> shadows(stream);
         alignas(64) float scratch[16] = {};
@@ -250,20 +245,19 @@ class Recording {
                     const RecordedCall& call = m_calls[i];
                     if (call.kind != kind) continue;
                     if (kind == Kind::Intersect) {
-                        hits[m] = RTCRayHit{};
-                        hits[m].ray = m_rays[call.index];
-                        hits[m].hit.geomID = RTC_INVALID_GEOMETRY_ID;
-                        hits[m].hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+                        hits[m] = fresh_hit(m_rays[call.index]);
                     } else {
                         shadows[m] = m_rays[call.index];
                     }
                     ++m;
                 }
                 if (kind == Kind::Intersect) {
-                    intersect1m(first.scene, &extended.context, hits.data(), m, sizeof(RTCRayHit));
+                    real.intersect1m(first.scene, &extended.context, hits.data(), m,
+                                     sizeof(RTCRayHit));
                     checksum += hits[0].hit.geomID;
                 } else {
-                    occluded1m(first.scene, &extended.context, shadows.data(), m, sizeof(RTCRay));
+                    real.occluded1m(first.scene, &extended.context, shadows.data(), m,
+                                    sizeof(RTCRay));
                     checksum += shadows[0].tfar < 0.0f ? 1u : 0u;
                 }
             }
@@ -288,7 +282,7 @@ class Recording {
             packet.rays.hit.geomID[lane] = RTC_INVALID_GEOMETRY_ID;
             packet.rays.hit.instID[0][lane] = RTC_INVALID_GEOMETRY_ID;
         }
-        real_intersect8()(packet.valid.data(), call.scene, context, &packet.rays);
+        embree().intersect8(packet.valid.data(), call.scene, context, &packet.rays);
         return packet.rays.hit.geomID[0];
     }
 
@@ -442,11 +436,11 @@ RTC_API void rtcIntersect1(RTCScene scene, RTCIntersectContext* context, RTCRayH
     bump(state.counts->intersect);
     if (state.recording->wants(1)) {
         const RTCRay ray = rayhit->ray;
-        real_intersect1()(scene, context, rayhit);
+        embree().intersect1(scene, context, rayhit);
         state.recording->add_ray(Kind::Intersect, scene, context, ray);
         return;
     }
-    real_intersect1()(scene, context, rayhit);
+    embree().intersect1(scene, context, rayhit);
 }
 
 RTC_API void rtcOccluded1(RTCScene scene, RTCIntersectContext* context, RTCRay* ray) {
@@ -454,11 +448,11 @@ RTC_API void rtcOccluded1(RTCScene scene, RTCIntersectContext* context, RTCRay* 
     bump(state.counts->occluded);
     if (state.recording->wants(1)) {
         const RTCRay copy = *ray;
-        real_occluded1()(scene, context, ray);
+        embree().occluded1(scene, context, ray);
         state.recording->add_ray(Kind::Occluded, scene, context, copy);
         return;
     }
-    real_occluded1()(scene, context, ray);
+    embree().occluded1(scene, context, ray);
 }
 
 RTC_API void rtcIntersect8(const int* valid, RTCScene scene, RTCIntersectContext* context,
@@ -469,17 +463,17 @@ RTC_API void rtcIntersect8(const int* valid, RTCScene scene, RTCIntersectContext
     bump(state.counts->packet_lanes, static_cast<std::uint64_t>(lanes));
     if (state.recording->wants(static_cast<std::size_t>(lanes))) {
         const RTCRayHit8 copy = *rayhit;
-        real_intersect8()(valid, scene, context, rayhit);
+        embree().intersect8(valid, scene, context, rayhit);
         state.recording->add_packet(valid, scene, context, copy, lanes);
         return;
     }
-    real_intersect8()(valid, scene, context, rayhit);
+    embree().intersect8(valid, scene, context, rayhit);
 }
 
 /// The renderer is done with the scene: replay what was recorded on it while it still exists.
 RTC_API void rtcReleaseScene(RTCScene scene) {
     if (env_size("MIST_RAY_SHIM_RECORD", 0) > 0 && !g_replayed) replay_recordings_of(scene);
-    real_release_scene()(scene);
+    embree().release_scene(scene);
 }
 
 }  // extern "C"
