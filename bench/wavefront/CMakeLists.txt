@@ -1,0 +1,21 @@
+# The wavefront probe (see its README): mist's path tracer against an 8-wide prototype kernel on
+# the scenes that kernel can render, both against Embree alone. The kernel's file alone is
+# compiled for AVX2 and FMA; the probe checks the CPU before it calls it. A benchmark: nothing
+# here is run by make test except the check that it builds.
+add_library(mist_wavefront_kernel OBJECT wavefront_kernel.cpp)
+target_include_directories(mist_wavefront_kernel PRIVATE ${PROJECT_SOURCE_DIR}
+                           $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
+target_compile_options(mist_wavefront_kernel PRIVATE -O3 -mavx2 -mfma)
+add_executable(mist_wavefront_probe wavefront_probe.cpp $<TARGET_OBJECTS:mist_wavefront_kernel>)
+target_link_libraries(mist_wavefront_probe PRIVATE mist_api)
+set_target_properties(mist_wavefront_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
+
+if(MIST_BUILD_TESTS)
+  find_package(Python3 COMPONENTS Interpreter)
+  if(Python3_Interpreter_FOUND)
+    add_test(NAME wavefront_probe
+             COMMAND ${Python3_EXECUTABLE} ${CMAKE_CURRENT_SOURCE_DIR}/test_probe.py
+                     --probe $<TARGET_FILE:mist_wavefront_probe>)
+    set_tests_properties(wavefront_probe PROPERTIES LABELS fast SKIP_RETURN_CODE 77)
+  endif()
+endif()

@@ -1,0 +1,60 @@
+#!/usr/bin/env python3
+"""ctest wavefront_probe: the probe's 8-wide kernel renders what mist renders (its own Z-test of
+the two images, which exits 1 when they differ), with packets and with single rays, and the
+probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
+Times are printed by the probe but never checked: it is a benchmark."""
+import argparse
+import pathlib
+import subprocess
+import sys
+
+HERE = pathlib.Path(__file__).resolve().parent
+ROOT = HERE.parent.parent
+SCENE = ROOT / "bench" / "embree-pathtracer" / "scenes" / "cornell_point.test"
+SKIP = 77  # ctest SKIP_RETURN_CODE
+
+
+def run(probe, *args):
+    return subprocess.run([probe, *map(str, args)], capture_output=True, text=True, timeout=300)
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--probe", required=True)
+    probe = ap.parse_args().probe
+    failures = []
+
+    def expect(cond, what, result):
+        if not cond:
+            failures.append(f"{what}: rc {result.returncode}\n{result.stdout}{result.stderr}")
+
+    quick = ("--repeats", 1, "--min-seconds", 0.01, "--threads", 2)
+    r = run(probe, SCENE, "--spp", 4, *quick)
+    if r.returncode == 3:
+        print("skipped: " + r.stderr.strip())
+        return SKIP
+    expect(r.returncode == 0 and ": agree" in r.stdout, "packets: images agree", r)
+    r = run(probe, SCENE, "--spp", 4, "--single-rays", "--seed", 0, *quick)
+    expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
+           "single rays: images agree", r)
+
+    unsupported = ROOT / "scenes" / "bench" / "cornell_simple.test"
+    r = run(probe, unsupported, "--spp", 1)
+    expect(r.returncode == 2 and "cannot render it: nexteventestimation is not on" in r.stderr,
+           "unsupported scene refused", r)
+    r = run(probe, ROOT / "no-such-scene.test")
+    expect(r.returncode == 2 and "no-such-scene.test" in r.stderr, "missing file refused", r)
+    for bad in (["--spp", "x"], ["--spp", "0"], ["--spp", "4x"], ["--min-seconds", "-1"], ["--what"]):
+        r = run(probe, SCENE, *bad)
+        expect(r.returncode == 2 and "usage:" in r.stderr, f"bad arguments {bad} refused", r)
+    r = run(probe)
+    expect(r.returncode == 2 and "usage:" in r.stderr, "no scene refused", r)
+
+    for f in failures:
+        print("FAIL " + f)
+    print(f"{'FAILED' if failures else 'ok'}: {len(failures)} failure(s)")
+    return 1 if failures else 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

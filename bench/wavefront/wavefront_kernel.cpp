@@ -1,0 +1,425 @@
+// The wavefront probe's kernel: 8 paths in lockstep, shaded all 8 at once with GCC's vector
+// extensions and AVX2 gathers (this file only is compiled with -mavx2 -mfma; written lane by
+// lane instead, GCC vectorised none of it), their rays traced as rtcIntersect8 / rtcOccluded8
+// packets. A lane whose path ends takes the tile's next sample
+// (path regeneration), so the packets stay full until the tile runs out of samples.
+//
+// It renders what mist's path tracer renders for the scenes it accepts (wavefront_probe.cpp
+// checks them): the same estimator (NEE to one point light picked uniformly, cosine bounces,
+// throughput *= kd, the last bounce's ray not traced), the same hit-point rebuild and ray
+// offsets (pbrt-v4 section 6.8.6), but its own random numbers (a counter hash per sample and
+// dimension), so its image agrees with mist's within noise, not bit for bit.
+#include "bench/wavefront/wavefront_kernel.h"
+
+#include <immintrin.h>
+
+namespace mist_wavefront {
+namespace {
+
+constexpr int kLanes = 8;
+constexpr float kPi = 3.14159265358979323846f;
+constexpr float kInvPi = 1.0f / kPi;
+constexpr float kMachineEpsilon = 0.5f * 1.1920929e-7f;
+constexpr float kGamma7 = (7.0f * kMachineEpsilon) / (1.0f - 7.0f * kMachineEpsilon);
+constexpr float kSpawnErrorMargin = 16.0f;  // mist's, renderer/scene/ray.h
+constexpr float kShadowEpsilon = 1e-4f;     // mist's
+constexpr float kInfinity = __builtin_inff();
+
+inline float sqrtf_(float x) {
+    return __builtin_sqrtf(x);
+}
+
+// 8-lane vectors (GCC's vector extensions; may_alias so that they load from float[8] arrays).
+// Comparisons give vi masks (-1 or 0 per lane); `mask ? a : b` selects per lane.
+typedef float vf __attribute__((vector_size(32), __may_alias__));
+typedef int32_t vi __attribute__((vector_size(32), __may_alias__));
+typedef uint32_t vu __attribute__((vector_size(32), __may_alias__));
+
+inline vf ldf(const float* p) {
+    return *reinterpret_cast<const vf*>(p);
+}
+inline vi ldi(const int* p) {
+    return *reinterpret_cast<const vi*>(p);
+}
+inline vu ldu(const unsigned* p) {
+    return *reinterpret_cast<const vu*>(p);
+}
+inline void st(float* p, vf v) {
+    *reinterpret_cast<vf*>(p) = v;
+}
+inline void st(int* p, vi v) {
+    *reinterpret_cast<vi*>(p) = v;
+}
+inline void st(unsigned* p, vu v) {
+    *reinterpret_cast<vu*>(p) = v;
+}
+inline vf splat(float x) {
+    return vf{} + x;
+}
+inline vf vsqrt(vf x) {
+    return vf(_mm256_sqrt_ps(__m256(x)));
+}
+inline vf vabs(vf x) {
+    return vf(vu(x) & 0x7fffffffu);
+}
+inline vf vmax(vf a, vf b) {
+    return a > b ? a : b;
+}
+inline vf gather(const float* base, vu index) {
+    return vf(_mm256_i32gather_ps(base, __m256i(index), 4));
+}
+inline vu gather(const uint32_t* base, vu index) {
+    return vu(_mm256_i32gather_epi32(reinterpret_cast<const int*>(base), __m256i(index), 4));
+}
+
+/// Chris Wellons' lowbias32 integer hash (bias 0.17): a counter-based random number per
+/// (sample, dimension), which vectorises where PCG's 64-bit state would not.
+inline uint32_t hash32(uint32_t x) {
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+inline float to_unit(uint32_t x) {
+    return float(x >> 8) * (1.0f / 16777216.0f);
+}
+inline vu hash32(vu x) {
+    x ^= x >> 16;
+    x *= 0x7feb352du;
+    x ^= x >> 15;
+    x *= 0x846ca68bu;
+    x ^= x >> 16;
+    return x;
+}
+inline vf to_unit(vu x) {
+    return __builtin_convertvector(vi(x >> 8), vf) * (1.0f / 16777216.0f);
+}
+
+/// sin and cos of 2 pi u for u in [0, 1): quadrant from 4u, odd and even Taylor polynomials on
+/// [0, pi/2) to degree 11 and 10 (error under 4e-7), branch-free.
+inline void sincos_2pi(vf u, vf& s, vf& c) {
+    const vi qi = __builtin_convertvector(u * 4.0f, vi);
+    const vf a = (u * 4.0f - __builtin_convertvector(qi, vf)) * (0.5f * kPi);
+    const vf a2 = a * a;
+    const vf sa =
+        a *
+        (1.0f + a2 * (-1.0f / 6 +
+                      a2 * (1.0f / 120 +
+                            a2 * (-1.0f / 5040 + a2 * (1.0f / 362880 + a2 * (-1.0f / 39916800))))));
+    const vf ca =
+        1.0f +
+        a2 * (-0.5f +
+              a2 * (1.0f / 24 + a2 * (-1.0f / 720 + a2 * (1.0f / 40320 + a2 * (-1.0f / 3628800)))));
+    // Rotate (ca, sa) by qi quarter turns.
+    const vi odd = (qi & 1) != 0, half = (qi & 2) != 0;
+    const vf c1 = odd ? -sa : ca;
+    const vf s1 = odd ? ca : sa;
+    c = half ? -c1 : c1;
+    s = half ? -s1 : s1;
+}
+
+/// The lanes' path state, structure of arrays.
+struct Lanes {
+    alignas(32) float ox[kLanes], oy[kLanes], oz[kLanes];
+    alignas(32) float dx[kLanes], dy[kLanes], dz[kLanes];
+    alignas(32) float beta_r[kLanes], beta_g[kLanes], beta_b[kLanes];
+    alignas(32) float l_r[kLanes], l_g[kLanes], l_b[kLanes];
+    alignas(32) uint32_t key[kLanes];  ///< hash of (seed, pixel, sample)
+    alignas(32) uint32_t dim[kLanes];  ///< next dimension
+    alignas(32) int depth[kLanes];
+    alignas(32) int pixel[kLanes];   ///< film index; -1: lane empty
+    alignas(32) int camera[kLanes];  ///< 1 while the lane's ray is its camera ray
+};
+
+inline float next_1d(Lanes& s, int k) {
+    return to_unit(hash32(s.key[k] + 0x9e3779b9u * (s.dim[k]++)));
+}
+
+void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, uint32_t sample) {
+    const uint32_t pixel = uint32_t(py) * uint32_t(sc.width) + uint32_t(px);
+    s.key[k] = hash32(hash32(sc.seed ^ hash32(pixel + 0x9e3779b9u)) + sample);
+    s.dim[k] = 0;
+    const float x = float(px) + next_1d(s, k);
+    const float y = float(py) + next_1d(s, k);
+    // mist's Camera::generate_ray.
+    const float half_w = 0.5f * float(sc.width), half_h = 0.5f * float(sc.height);
+    const float a = sc.tan_half_x * (x - half_w) / half_w;
+    const float b = sc.tan_half_y * (half_h - y) / half_h;
+    float d[3];
+    for (int i = 0; i < 3; ++i) d[i] = sc.cam_u[i] * a + sc.cam_v[i] * b - sc.cam_w[i];
+    const float inv = 1.0f / sqrtf_(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
+    s.ox[k] = sc.eye[0], s.oy[k] = sc.eye[1], s.oz[k] = sc.eye[2];
+    s.dx[k] = d[0] * inv, s.dy[k] = d[1] * inv, s.dz[k] = d[2] * inv;
+    s.beta_r[k] = s.beta_g[k] = s.beta_b[k] = 1.0f;
+    s.l_r[k] = s.l_g[k] = s.l_b[k] = 0.0f;
+    s.depth[k] = 0;
+    s.pixel[k] = int(pixel);
+    s.camera[k] = 1;
+}
+
+/// Welford's update of one pixel (mist's PixelStats::add), dropping what is not finite and
+/// non-negative as mist's tile loop does.
+void finish_sample(PixelAccumulator* film, const Lanes& s, int k, TileResult& out) {
+    ++out.samples;
+    const float x[3] = {s.l_r[k], s.l_g[k], s.l_b[k]};
+    for (int c = 0; c < 3; ++c)
+        if (!(x[c] >= 0 && x[c] < kInfinity)) return;
+    PixelAccumulator& p = film[s.pixel[k]];
+    ++p.count;
+    for (int c = 0; c < 3; ++c) {
+        const float delta = x[c] - p.mean[c];
+        p.mean[c] += delta / float(p.count);
+        p.m2[c] += delta * (x[c] - p.mean[c]);
+    }
+}
+
+void record_rays(RayRecord* record, const float* ox, const float* oy, const float* oz,
+                 const float* dx, const float* dy, const float* dz, const float* tfar,
+                 const int* valid, const int* kind) {
+    if (!record) return;
+    for (int k = 0; k < kLanes; ++k) {
+        if (!valid[k] || record->size == record->capacity) continue;
+        RTCRay& r = record->rays[record->size];
+        r.org_x = ox[k], r.org_y = oy[k], r.org_z = oz[k];
+        r.dir_x = dx[k], r.dir_y = dy[k], r.dir_z = dz[k];
+        r.tnear = 0, r.tfar = tfar[k], r.time = 0;
+        r.mask = 0xffffffffu, r.id = 0, r.flags = 0;
+        record->kinds[record->size++] = uint8_t(kind[k]);
+    }
+}
+
+/// rtcIntersect8 of the valid lanes, or each of them with rtcIntersect1.
+void intersect(const KernelScene& sc, const int* valid, RTCIntersectContext& context,
+               RTCRayHit8& rh) {
+    if (!sc.single_rays) {
+        rtcIntersect8(valid, sc.rtc, &context, &rh);
+        return;
+    }
+    for (int k = 0; k < kLanes; ++k) {
+        if (!valid[k]) continue;
+        RTCRayHit one;
+        one.ray.org_x = rh.ray.org_x[k], one.ray.org_y = rh.ray.org_y[k];
+        one.ray.org_z = rh.ray.org_z[k];
+        one.ray.dir_x = rh.ray.dir_x[k], one.ray.dir_y = rh.ray.dir_y[k];
+        one.ray.dir_z = rh.ray.dir_z[k];
+        one.ray.tnear = rh.ray.tnear[k], one.ray.tfar = rh.ray.tfar[k], one.ray.time = 0;
+        one.ray.mask = 0xffffffffu, one.ray.id = 0, one.ray.flags = 0;
+        one.hit.geomID = RTC_INVALID_GEOMETRY_ID;
+        one.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
+        rtcIntersect1(sc.rtc, &context, &one);
+        rh.hit.geomID[k] = one.hit.geomID, rh.hit.primID[k] = one.hit.primID;
+        rh.hit.u[k] = one.hit.u, rh.hit.v[k] = one.hit.v;
+        rh.hit.Ng_x[k] = one.hit.Ng_x, rh.hit.Ng_y[k] = one.hit.Ng_y;
+        rh.hit.Ng_z[k] = one.hit.Ng_z, rh.ray.tfar[k] = one.ray.tfar;
+    }
+}
+
+/// rtcOccluded8 of the valid lanes, or each of them with rtcOccluded1 (tfar < 0: occluded).
+void occluded(const KernelScene& sc, const int* valid, RTCIntersectContext& context,
+              RTCRay8& rays) {
+    if (!sc.single_rays) {
+        rtcOccluded8(valid, sc.rtc, &context, &rays);
+        return;
+    }
+    for (int k = 0; k < kLanes; ++k) {
+        if (!valid[k]) continue;
+        RTCRay one;
+        one.org_x = rays.org_x[k], one.org_y = rays.org_y[k], one.org_z = rays.org_z[k];
+        one.dir_x = rays.dir_x[k], one.dir_y = rays.dir_y[k], one.dir_z = rays.dir_z[k];
+        one.tnear = rays.tnear[k], one.tfar = rays.tfar[k], one.time = 0;
+        one.mask = 0xffffffffu, one.id = 0, one.flags = 0;
+        rtcOccluded1(sc.rtc, &context, &one);
+        rays.tfar[k] = one.tfar;
+    }
+}
+
+inline void init_context(RTCIntersectContext& c) {
+    // rtcInitIntersectContext by hand: that inline function is not compiled in this file.
+    c.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
+    c.filter = nullptr;
+    c.instID[0] = RTC_INVALID_GEOMETRY_ID;
+}
+
+}  // namespace
+
+TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, uint32_t spp,
+                       PixelAccumulator* film, RayRecord* record) {
+    TileResult out;
+    Lanes s;
+    for (int k = 0; k < kLanes; ++k) s.pixel[k] = -1;
+    const int tile_w = x1 - x0;
+    const uint64_t total = uint64_t(tile_w) * uint64_t(y1 - y0) * spp;
+    uint64_t next = 0;  // the tile's next sample: pixel-major, sample-minor
+
+    alignas(32) RTCRayHit8 rh;
+    alignas(32) RTCRay8 shadow;
+    alignas(32) int valid[kLanes], shadow_valid[kLanes], kind[kLanes];
+    alignas(32) float contrib_r[kLanes], contrib_g[kLanes], contrib_b[kLanes];
+    alignas(32) float tfar[kLanes];
+    const int shadow_kind[kLanes] = {kRecordedShadow, kRecordedShadow, kRecordedShadow,
+                                     kRecordedShadow, kRecordedShadow, kRecordedShadow,
+                                     kRecordedShadow, kRecordedShadow};
+    RTCIntersectContext context;
+    init_context(context);
+    const float light_pick_scale = float(sc.light_count);
+
+    for (;;) {
+        // Regenerate: empty lanes take the next samples.
+        int active = 0;
+        for (int k = 0; k < kLanes; ++k) {
+            if (s.pixel[k] < 0 && next < total) {
+                const uint64_t pixel_in_tile = next / spp;
+                start_sample(sc, s, k, x0 + int(pixel_in_tile % uint64_t(tile_w)),
+                             y0 + int(pixel_in_tile / uint64_t(tile_w)), uint32_t(next % spp));
+                ++next;
+            }
+            active += s.pixel[k] >= 0;
+        }
+        if (active == 0) break;
+
+        // Closest hits.
+        for (int k = 0; k < kLanes; ++k) {
+            valid[k] = s.pixel[k] >= 0 ? -1 : 0;
+            kind[k] = s.camera[k] ? kRecordedCamera : kRecordedBounce;
+            rh.ray.org_x[k] = s.ox[k], rh.ray.org_y[k] = s.oy[k], rh.ray.org_z[k] = s.oz[k];
+            rh.ray.dir_x[k] = s.dx[k], rh.ray.dir_y[k] = s.dy[k], rh.ray.dir_z[k] = s.dz[k];
+            rh.ray.tnear[k] = 0, rh.ray.tfar[k] = kInfinity, rh.ray.time[k] = 0;
+            rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
+            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
+            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
+            tfar[k] = kInfinity;
+        }
+        record_rays(record, s.ox, s.oy, s.oz, s.dx, s.dy, s.dz, tfar, valid, kind);
+        intersect(sc, valid, context, rh);
+        out.rays += uint64_t(active);
+
+        // Shade all 8 lanes at once: hit point, normal, material, the light sample and the
+        // bounce. Lanes that are empty or missed compute on clamped indices and are masked.
+        const vi live = ldi(valid) != 0;
+        const vi hit = live & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
+        const vu zero_u = vu{};
+        const vu geom = hit ? ldu(rh.hit.geomID) : zero_u;
+        const vu tri = gather(sc.geom_triangle_offset, geom) + (hit ? ldu(rh.hit.primID) : zero_u);
+        const vu i0 = gather(sc.triangle_vertices, tri * 3u);
+        const vu i1 = gather(sc.triangle_vertices, tri * 3u + 1u);
+        const vu i2 = gather(sc.triangle_vertices, tri * 3u + 2u);
+        const vf zero = vf{};
+        const vf u = hit ? ldf(rh.hit.u) : zero, v = hit ? ldf(rh.hit.v) : zero;
+        const vf b0 = 1.0f - u - v;
+        const vf x0v = gather(sc.vertex_x, i0), y0v = gather(sc.vertex_y, i0),
+                 z0v = gather(sc.vertex_z, i0);
+        const vf x1v = gather(sc.vertex_x, i1), y1v = gather(sc.vertex_y, i1),
+                 z1v = gather(sc.vertex_z, i1);
+        const vf x2v = gather(sc.vertex_x, i2), y2v = gather(sc.vertex_y, i2),
+                 z2v = gather(sc.vertex_z, i2);
+        // Barycentric rebuild and its error bound (mist's triangle_point).
+        const vf px = x0v * b0 + x1v * u + x2v * v;
+        const vf py = y0v * b0 + y1v * u + y2v * v;
+        const vf pz = z0v * b0 + z1v * u + z2v * v;
+        const vf ex = kGamma7 * (vabs(x0v * b0) + vabs(x1v * u) + vabs(x2v * v));
+        const vf ey = kGamma7 * (vabs(y0v * b0) + vabs(y1v * u) + vabs(y2v * v));
+        const vf ez = kGamma7 * (vabs(z0v * b0) + vabs(z1v * u) + vabs(z2v * v));
+        // Embree's geometric normal, unit, turned towards the viewer.
+        const vf dx = ldf(s.dx), dy = ldf(s.dy), dz = ldf(s.dz);
+        vf gx = hit ? ldf(rh.hit.Ng_x) : zero, gy = hit ? ldf(rh.hit.Ng_y) : zero,
+           gz = hit ? ldf(rh.hit.Ng_z) : splat(1.0f);
+        const vf ginv = 1.0f / vsqrt(vmax(gx * gx + gy * gy + gz * gz, splat(1e-30f)));
+        const vf side = (gx * dx + gy * dy + gz * dz) > 0 ? -ginv : ginv;
+        gx *= side, gy *= side, gz *= side;
+        const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
+        const vf kr = gather(sc.kd_r, tri), kg = gather(sc.kd_g, tri), kb = gather(sc.kd_b, tri);
+        const vi reflects = (kr > 0) | (kg > 0) | (kb > 0);
+        const vi depth = ldi(s.depth);
+
+        // Random numbers: a counter hash per lane and dimension.
+        vu dim = ldu(s.dim);
+        const vu key = ldu(s.key);
+        vf u_light = zero;
+        if (sc.light_count > 1) u_light = to_unit(hash32(key + 0x9e3779b9u * dim)), dim += 1u;
+        const vf u1 = to_unit(hash32(key + 0x9e3779b9u * dim));
+        const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 1u)));
+        st(s.dim, dim + 2u);
+
+        // NEE: one point light, picked uniformly (pmf 1 / light_count).
+        vi l = __builtin_convertvector(u_light * light_pick_scale, vi);
+        l = l < sc.light_count - 1 ? l : vi{} + (sc.light_count - 1);
+        const vu l3 = vu(l) * 3u;
+        const vf lx = gather(sc.light_position, l3) - px;
+        const vf ly = gather(sc.light_position, l3 + 1u) - py;
+        const vf lz = gather(sc.light_position, l3 + 2u) - pz;
+        const vf dist = vsqrt(lx * lx + ly * ly + lz * lz);
+        const vf inv_dist = 1.0f / vmax(dist, splat(1e-30f));
+        const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
+        const vf cos_l = wx * gx + wy * gy + wz * gz;
+        const vf falloff = gather(sc.light_attenuation, l3) +
+                           gather(sc.light_attenuation, l3 + 1u) * dist +
+                           gather(sc.light_attenuation, l3 + 2u) * dist * dist;
+        const vi lit =
+            hit & (depth < sc.max_bounces) & (cos_l > 0) & (dist > 0) & (falloff > 0) & reflects;
+        const vf scale =
+            lit ? cos_l * (kInvPi * light_pick_scale) / vmax(falloff, splat(1e-30f)) : zero;
+        st(contrib_r, ldf(s.beta_r) * kr * gather(sc.light_intensity, l3) * scale);
+        st(contrib_g, ldf(s.beta_g) * kg * gather(sc.light_intensity, l3 + 1u) * scale);
+        st(contrib_b, ldf(s.beta_b) * kb * gather(sc.light_intensity, l3 + 2u) * scale);
+        st(shadow_valid, lit);
+        const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
+        st(shadow.org_x, ox), st(shadow.org_y, oy), st(shadow.org_z, oz);
+        st(shadow.dir_x, wx), st(shadow.dir_y, wy), st(shadow.dir_z, wz);
+        st(shadow.tnear, zero), st(shadow.tfar, dist * (1.0f - kShadowEpsilon));
+        st(shadow.time, zero);
+        st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
+
+        // Bounce (cosine-weighted; Lambert's weight f cos / pdf is kd), unless this was the
+        // last: with NEE on and nothing emissive its ray could find nothing.
+        const vi bounce = hit & (depth + 1 < sc.max_bounces) & reflects;
+        vf sp, cp;
+        sincos_2pi(u2, sp, cp);
+        const vf r = vsqrt(u1);
+        const vf lxl = r * cp, lyl = r * sp, lzl = vsqrt(vmax(zero, 1.0f - u1));
+        // Frame around the normal (Duff et al. 2017, branchless).
+        const vf sign = gz >= 0 ? splat(1.0f) : splat(-1.0f);
+        const vf a = -1.0f / (sign + gz);
+        const vf b = gx * gy * a;
+        const vf t1x = 1.0f + sign * gx * gx * a, t1y = sign * b, t1z = -sign * gx;
+        const vf t2x = b, t2y = sign + gy * gy * a, t2z = -gy;
+        st(s.ox, bounce ? ox : ldf(s.ox));
+        st(s.oy, bounce ? oy : ldf(s.oy));
+        st(s.oz, bounce ? oz : ldf(s.oz));
+        st(s.dx, bounce ? t1x * lxl + t2x * lyl + gx * lzl : dx);
+        st(s.dy, bounce ? t1y * lxl + t2y * lyl + gy * lzl : dy);
+        st(s.dz, bounce ? t1z * lxl + t2z * lyl + gz * lzl : dz);
+        const vf one = splat(1.0f);
+        st(s.beta_r, ldf(s.beta_r) * (bounce ? kr : one));
+        st(s.beta_g, ldf(s.beta_g) * (bounce ? kg : one));
+        st(s.beta_b, ldf(s.beta_b) * (bounce ? kb : one));
+        st(s.depth, depth - bounce);  // bounce is -1 where true
+        st(s.camera, vi{});
+        alignas(32) int ends[kLanes];
+        st(ends, live & ~bounce);
+
+        // Shadow rays.
+        int shadows = 0;
+        for (int k = 0; k < kLanes; ++k) shadows += shadow_valid[k] != 0;
+        if (shadows > 0) {
+            record_rays(record, shadow.org_x, shadow.org_y, shadow.org_z, shadow.dir_x,
+                        shadow.dir_y, shadow.dir_z, shadow.tfar, shadow_valid, shadow_kind);
+            occluded(sc, shadow_valid, context, shadow);
+            out.rays += uint64_t(shadows);
+            const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
+            const vf zero_f = vf{};
+            st(s.l_r, ldf(s.l_r) + (add ? ldf(contrib_r) : zero_f));
+            st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero_f));
+            st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero_f));
+        }
+        for (int k = 0; k < kLanes; ++k) {
+            if (!ends[k]) continue;
+            finish_sample(film, s, k, out);
+            s.pixel[k] = -1;
+        }
+    }
+    return out;
+}
+
+}  // namespace mist_wavefront

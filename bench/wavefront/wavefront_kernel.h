@@ -1,0 +1,67 @@
+#pragma once
+// The interface of the wavefront probe's 8-wide kernel (wavefront_kernel.cpp). Plain data only:
+// that file is compiled for AVX2 and FMA and includes nothing of mist's, so that no inline
+// function of mist's, the standard library's or TBB's is ever compiled twice with different
+// instruction sets (the linker would keep one copy for both translation units).
+#include <embree3/rtcore.h>
+
+#include <cstddef>
+#include <cstdint>
+
+namespace mist_wavefront {
+
+/// What the kernel can render: triangle meshes with flat normals, Lambertian materials, point
+/// lights (the course's attenuation), a pinhole camera, NEE on, cosine bounces, no roulette.
+struct KernelScene {
+    RTCScene rtc = nullptr;
+    const uint32_t* geom_triangle_offset = nullptr;  ///< by geomID: first triangle in the tables
+    const uint32_t* triangle_vertices = nullptr;     ///< 3 global vertex indices per triangle
+    const float* vertex_x = nullptr;
+    const float* vertex_y = nullptr;
+    const float* vertex_z = nullptr;
+    const float* kd_r = nullptr;  ///< per triangle
+    const float* kd_g = nullptr;
+    const float* kd_b = nullptr;
+    float eye[3], cam_u[3], cam_v[3], cam_w[3];
+    float tan_half_x = 1, tan_half_y = 1;
+    int width = 1, height = 1;
+    int light_count = 0;
+    const float* light_position = nullptr;     ///< 3 per light
+    const float* light_intensity = nullptr;    ///< 3 per light
+    const float* light_attenuation = nullptr;  ///< 3 per light: constant, linear, quadratic
+    int max_bounces = 5;
+    uint32_t seed = 0;
+    /// Trace each lane's ray alone (rtcIntersect1 / rtcOccluded1) instead of as an 8-ray
+    /// packet: the shading stays 8-wide, so this separates the two.
+    bool single_rays = false;
+};
+
+/// Per-pixel running mean and M2 (Welford), laid out as mist's PixelStats.
+struct PixelAccumulator {
+    uint32_t count;
+    float mean[3];
+    float m2[3];
+};
+
+enum RecordedKind : uint8_t { kRecordedCamera = 0, kRecordedBounce = 1, kRecordedShadow = 2 };
+
+/// Rays recorded for the replay, into storage the caller owns (no allocation in the kernel).
+struct RayRecord {
+    RTCRay* rays = nullptr;
+    uint8_t* kinds = nullptr;
+    size_t capacity = 0;
+    size_t size = 0;
+};
+
+struct TileResult {
+    uint64_t rays = 0;
+    uint64_t samples = 0;
+};
+
+/// Renders samples [0, spp) of every pixel of [x0, x1) x [y0, y1) into `film` (row-major, the
+/// scene's width), 8 paths at a time; a lane whose path ends takes the tile's next sample.
+/// `record`, when not null, gets every ray traced until it is full.
+TileResult render_tile(const KernelScene& scene, int x0, int y0, int x1, int y1, uint32_t spp,
+                       PixelAccumulator* film, RayRecord* record);
+
+}  // namespace mist_wavefront
