@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """ctest wavefront_probe: the probe's 8-wide kernel renders what mist renders (its own Z-test of
-the two images, which exits 1 when they differ), with packets and with single rays, and the
+the two images, which exits 1 when they differ), with a point light and NEE, with a quad light
+and MIS, with packets and with single rays, and the
 probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
 Times are printed by the probe but never checked: it is a benchmark."""
 import argparse
@@ -10,7 +11,8 @@ import sys
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
-SCENE = ROOT / "bench" / "embree-pathtracer" / "scenes" / "cornell_point.test"
+SCENE = ROOT / "bench" / "embree-pathtracer" / "scenes" / "cornell_point.test"  # point light, NEE on
+AREA_MIS = HERE / "scenes" / "cornell_area_mis.test"  # a large quad light, MIS
 SKIP = 77  # ctest SKIP_RETURN_CODE
 
 
@@ -34,13 +36,15 @@ def main():
         print("skipped: " + r.stderr.strip())
         return SKIP
     expect(r.returncode == 0 and ": agree" in r.stdout, "packets: images agree", r)
+    r = run(probe, AREA_MIS, "--spp", 4, "--seed", 3, *quick)
+    expect(r.returncode == 0 and ": agree" in r.stdout, "quad light, MIS: images agree", r)
     r = run(probe, SCENE, "--spp", 4, "--single-rays", "--seed", 0, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
            "single rays: images agree", r)
 
     unsupported = ROOT / "scenes" / "bench" / "cornell_simple.test"
     r = run(probe, unsupported, "--spp", 1)
-    expect(r.returncode == 2 and "cannot render it: nexteventestimation is not on" in r.stderr,
+    expect(r.returncode == 2 and "cannot render it: nexteventestimation is off" in r.stderr,
            "unsupported scene refused", r)
     r = run(probe, ROOT / "no-such-scene.test")
     expect(r.returncode == 2 and "no-such-scene.test" in r.stderr, "missing file refused", r)

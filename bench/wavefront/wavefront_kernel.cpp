@@ -1,14 +1,16 @@
 // The wavefront probe's kernel: 8 paths in lockstep, shaded all 8 at once with GCC's vector
 // extensions and AVX2 gathers (this file only is compiled with -mavx2 -mfma; written lane by
 // lane instead, GCC vectorised none of it), their rays traced as rtcIntersect8 / rtcOccluded8
-// packets. A lane whose path ends takes the tile's next sample
-// (path regeneration), so the packets stay full until the tile runs out of samples.
+// packets. A lane whose path ends takes the tile's next sample (path regeneration), so the
+// packets stay full until the tile runs out of samples.
 //
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_probe.cpp
-// checks them): the same estimator (NEE to one point light picked uniformly, cosine bounces,
-// throughput *= kd, the last bounce's ray not traced), the same hit-point rebuild and ray
-// offsets (pbrt-v4 section 6.8.6), but its own random numbers (a counter hash per sample and
-// dimension), so its image agrees with mist's within noise, not bit for bit.
+// checks them): the same estimator (emission found by a ray counted at the camera and weighted
+// against light sampling under MIS, NEE to one light picked uniformly, point lights and quad
+// lights sampled by area, cosine bounces with weight kd, under NEE on the last bounce's ray not
+// traced), the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6), but its own
+// random numbers (a counter hash per sample and dimension), so its image agrees with mist's
+// within noise, not bit for bit.
 #include "bench/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
@@ -64,6 +66,13 @@ inline vf vabs(vf x) {
 }
 inline vf vmax(vf a, vf b) {
     return a > b ? a : b;
+}
+/// MIS weight of technique f against g, one sample each (mist's balance_heuristic and
+/// power_heuristic with beta 2): 0 where pdf_f is 0, 1 where pdf_g is 0.
+inline vf mis_weight(vf pdf_f, vf pdf_g, bool balance) {
+    const vf ratio = pdf_g / (pdf_f > 0 ? pdf_f : vf{} + 1.0f);
+    const vf w = 1.0f / (1.0f + (balance ? ratio : ratio * ratio));
+    return pdf_f > 0 ? (pdf_g > 0 ? w : vf{} + 1.0f) : vf{};
 }
 inline vf gather(const float* base, vu index) {
     return vf(_mm256_i32gather_ps(base, __m256i(index), 4));
@@ -129,8 +138,10 @@ struct Lanes {
     alignas(32) uint32_t key[kLanes];  ///< hash of (seed, pixel, sample)
     alignas(32) uint32_t dim[kLanes];  ///< next dimension
     alignas(32) int depth[kLanes];
-    alignas(32) int pixel[kLanes];   ///< film index; -1: lane empty
-    alignas(32) int camera[kLanes];  ///< 1 while the lane's ray is its camera ray
+    alignas(32) int pixel[kLanes];       ///< film index; -1: lane empty
+    alignas(32) int camera[kLanes];      ///< 1 while the lane's ray is its camera ray
+    alignas(32) float prev_pdf[kLanes];  ///< solid-angle pdf of the direction that led here
+    alignas(32) float prev_x[kLanes], prev_y[kLanes], prev_z[kLanes];  ///< the vertex it left
 };
 
 inline float next_1d(Lanes& s, int k) {
@@ -157,6 +168,8 @@ void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, uint32
     s.depth[k] = 0;
     s.pixel[k] = int(pixel);
     s.camera[k] = 1;
+    s.prev_pdf[k] = 0;
+    s.prev_x[k] = s.prev_y[k] = s.prev_z[k] = 0;
 }
 
 /// Welford's update of one pixel (mist's PixelStats::add), dropping what is not finite and
@@ -263,7 +276,6 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
                                      kRecordedShadow, kRecordedShadow};
     RTCIntersectContext context;
     init_context(context);
-    const float light_pick_scale = float(sc.light_count);
 
     for (;;) {
         // Regenerate: empty lanes take the next samples.
@@ -295,17 +307,21 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         intersect(sc, valid, context, rh);
         out.rays += uint64_t(active);
 
-        // Shade all 8 lanes at once: hit point, normal, material, the light sample and the
-        // bounce. Lanes that are empty or missed compute on clamped indices and are masked.
+        // Shade all 8 lanes at once. Lanes that are empty, missed, or compute what does not
+        // apply to them, do so on clamped indices, and their results are masked.
+        const vf zero = vf{}, one = splat(1.0f);
+        const vu zero_u = vu{};
         const vi live = ldi(valid) != 0;
         const vi hit = live & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
-        const vu zero_u = vu{};
         const vu geom = hit ? ldu(rh.hit.geomID) : zero_u;
-        const vu tri = gather(sc.geom_triangle_offset, geom) + (hit ? ldu(rh.hit.primID) : zero_u);
+        const vu prim = hit ? ldu(rh.hit.primID) : zero_u;
+        const vi light_hit =
+            hit & (vi(gather(reinterpret_cast<const uint32_t*>(sc.geom_is_light), geom)) != 0);
+        const vi mesh_hit = hit & ~light_hit;
+        const vu tri = mesh_hit ? gather(sc.geom_triangle_offset, geom) + prim : zero_u;
         const vu i0 = gather(sc.triangle_vertices, tri * 3u);
         const vu i1 = gather(sc.triangle_vertices, tri * 3u + 1u);
         const vu i2 = gather(sc.triangle_vertices, tri * 3u + 2u);
-        const vf zero = vf{};
         const vf u = hit ? ldf(rh.hit.u) : zero, v = hit ? ldf(rh.hit.v) : zero;
         const vf b0 = 1.0f - u - v;
         const vf x0v = gather(sc.vertex_x, i0), y0v = gather(sc.vertex_y, i0),
@@ -321,65 +337,145 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf ex = kGamma7 * (vabs(x0v * b0) + vabs(x1v * u) + vabs(x2v * v));
         const vf ey = kGamma7 * (vabs(y0v * b0) + vabs(y1v * u) + vabs(y2v * v));
         const vf ez = kGamma7 * (vabs(z0v * b0) + vabs(z1v * u) + vabs(z2v * v));
-        // Embree's geometric normal, unit, turned towards the viewer.
         const vf dx = ldf(s.dx), dy = ldf(s.dy), dz = ldf(s.dz);
-        vf gx = hit ? ldf(rh.hit.Ng_x) : zero, gy = hit ? ldf(rh.hit.Ng_y) : zero,
-           gz = hit ? ldf(rh.hit.Ng_z) : splat(1.0f);
+        const vi depth = ldi(s.depth);
+        const vf beta_r = ldf(s.beta_r), beta_g = ldf(s.beta_g), beta_b = ldf(s.beta_b);
+        const float pmf = 1.0f / float(sc.light_count);
+
+        // Emission of a quad light that this ray hit: counted at the camera, weighted against
+        // light sampling under MIS, 0 under NEE on. The light's surface reflects nothing.
+        {
+            const vu light = light_hit ? prim >> 1 : zero_u;
+            const vu k3 = light * 3u;
+            const vf cx = gather(sc.light_position, k3), cy = gather(sc.light_position, k3 + 1u),
+                     cz = gather(sc.light_position, k3 + 2u);
+            const vf abx = gather(sc.quad_edge_ab, k3), aby = gather(sc.quad_edge_ab, k3 + 1u),
+                     abz = gather(sc.quad_edge_ab, k3 + 2u);
+            const vf acx = gather(sc.quad_edge_ac, k3), acy = gather(sc.quad_edge_ac, k3 + 1u),
+                     acz = gather(sc.quad_edge_ac, k3 + 2u);
+            const vf nlx = gather(sc.quad_normal, k3), nly = gather(sc.quad_normal, k3 + 1u),
+                     nlz = gather(sc.quad_normal, k3 + 2u);
+            // Triangles (a, b, c) and (a, c, d) of the quad a, a+ab, a+ab+ac, a+ac.
+            const vi odd = (prim & 1u) != 0;
+            const vf wab = odd ? u : u + v, wac = odd ? u + v : v;
+            const vf lx = cx + abx * wab + acx * wac, ly = cy + aby * wab + acy * wac,
+                     lz = cz + abz * wab + acz * wac;
+            const vi front = (dx * nlx + dy * nly + dz * nlz) < 0;
+            const vf qx = lx - ldf(s.prev_x), qy = ly - ldf(s.prev_y), qz = lz - ldf(s.prev_z);
+            const vf dist2 = qx * qx + qy * qy + qz * qz;
+            const vf cos_l = -(qx * nlx + qy * nly + qz * nlz) / vsqrt(vmax(dist2, splat(1e-30f)));
+            const vf area = gather(sc.quad_area, light);
+            const vf pdf_light = (cos_l > 0) & (dist2 > 0)
+                                     ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
+                                     : zero;
+            const vf w = depth == 0 ? one
+                         : sc.mis   ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
+                                    : zero;
+            const vf e = (light_hit & front) ? w : zero;
+            st(s.l_r, ldf(s.l_r) + beta_r * gather(sc.light_intensity, k3) * e);
+            st(s.l_g, ldf(s.l_g) + beta_g * gather(sc.light_intensity, k3 + 1u) * e);
+            st(s.l_b, ldf(s.l_b) + beta_b * gather(sc.light_intensity, k3 + 2u) * e);
+        }
+
+        // Embree's geometric normal, unit, turned towards the viewer.
+        vf gx = mesh_hit ? ldf(rh.hit.Ng_x) : zero, gy = mesh_hit ? ldf(rh.hit.Ng_y) : zero,
+           gz = mesh_hit ? ldf(rh.hit.Ng_z) : one;
         const vf ginv = 1.0f / vsqrt(vmax(gx * gx + gy * gy + gz * gz, splat(1e-30f)));
         const vf side = (gx * dx + gy * dy + gz * dz) > 0 ? -ginv : ginv;
         gx *= side, gy *= side, gz *= side;
         const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
+        const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
         const vf kr = gather(sc.kd_r, tri), kg = gather(sc.kd_g, tri), kb = gather(sc.kd_b, tri);
-        const vi reflects = (kr > 0) | (kg > 0) | (kb > 0);
-        const vi depth = ldi(s.depth);
+        const vi reflects = mesh_hit & ((kr > 0) | (kg > 0) | (kb > 0));
 
-        // Random numbers: a counter hash per lane and dimension.
+        // Random numbers: a counter hash per lane and dimension, in mist's order (light pick
+        // when there are several lights, light sample, bounce).
         vu dim = ldu(s.dim);
         const vu key = ldu(s.key);
         vf u_light = zero;
         if (sc.light_count > 1) u_light = to_unit(hash32(key + 0x9e3779b9u * dim)), dim += 1u;
-        const vf u1 = to_unit(hash32(key + 0x9e3779b9u * dim));
-        const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 1u)));
-        st(s.dim, dim + 2u);
+        const vf ul1 = to_unit(hash32(key + 0x9e3779b9u * dim));
+        const vf ul2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 1u)));
+        const vf u1 = to_unit(hash32(key + 0x9e3779b9u * (dim + 2u)));
+        const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 3u)));
+        st(s.dim, dim + 4u);
 
-        // NEE: one point light, picked uniformly (pmf 1 / light_count).
-        vi l = __builtin_convertvector(u_light * light_pick_scale, vi);
-        l = l < sc.light_count - 1 ? l : vi{} + (sc.light_count - 1);
-        const vu l3 = vu(l) * 3u;
-        const vf lx = gather(sc.light_position, l3) - px;
-        const vf ly = gather(sc.light_position, l3 + 1u) - py;
-        const vf lz = gather(sc.light_position, l3 + 2u) - pz;
-        const vf dist = vsqrt(lx * lx + ly * ly + lz * lz);
-        const vf inv_dist = 1.0f / vmax(dist, splat(1e-30f));
-        const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
-        const vf cos_l = wx * gx + wy * gy + wz * gz;
-        const vf falloff = gather(sc.light_attenuation, l3) +
-                           gather(sc.light_attenuation, l3 + 1u) * dist +
-                           gather(sc.light_attenuation, l3 + 2u) * dist * dist;
-        const vi lit =
-            hit & (depth < sc.max_bounces) & (cos_l > 0) & (dist > 0) & (falloff > 0) & reflects;
-        const vf scale =
-            lit ? cos_l * (kInvPi * light_pick_scale) / vmax(falloff, splat(1e-30f)) : zero;
-        st(contrib_r, ldf(s.beta_r) * kr * gather(sc.light_intensity, l3) * scale);
-        st(contrib_g, ldf(s.beta_g) * kg * gather(sc.light_intensity, l3 + 1u) * scale);
-        st(contrib_b, ldf(s.beta_b) * kb * gather(sc.light_intensity, l3 + 2u) * scale);
-        st(shadow_valid, lit);
-        const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
-        st(shadow.org_x, ox), st(shadow.org_y, oy), st(shadow.org_z, oz);
-        st(shadow.dir_x, wx), st(shadow.dir_y, wy), st(shadow.dir_z, wz);
-        st(shadow.tnear, zero), st(shadow.tfar, dist * (1.0f - kShadowEpsilon));
-        st(shadow.time, zero);
-        st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
+        // NEE: one light picked uniformly; a point light's one sample or a quad light's area
+        // sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards) does.
+        {
+            vi l = __builtin_convertvector(u_light * float(sc.light_count), vi);
+            l = l < sc.light_count - 1 ? l : vi{} + (sc.light_count - 1);
+            const vi is_quad = l < sc.quad_light_count;
+            const vu l3 = vu(l) * 3u;
+            const vu q3 = is_quad ? l3 : zero_u;  // quad tables: clamped for point lights
+            const vf lpx = gather(sc.light_position, l3), lpy = gather(sc.light_position, l3 + 1u),
+                     lpz = gather(sc.light_position, l3 + 2u);
+            const vf abx = gather(sc.quad_edge_ab, q3), aby = gather(sc.quad_edge_ab, q3 + 1u),
+                     abz = gather(sc.quad_edge_ab, q3 + 2u);
+            const vf acx = gather(sc.quad_edge_ac, q3), acy = gather(sc.quad_edge_ac, q3 + 1u),
+                     acz = gather(sc.quad_edge_ac, q3 + 2u);
+            const vf nlx = gather(sc.quad_normal, q3), nly = gather(sc.quad_normal, q3 + 1u),
+                     nlz = gather(sc.quad_normal, q3 + 2u);
+            // The light point: the point light itself, or corner + ul1 ab + ul2 ac.
+            const vf yx = is_quad ? lpx + abx * ul1 + acx * ul2 : lpx;
+            const vf yy = is_quad ? lpy + aby * ul1 + acy * ul2 : lpy;
+            const vf yz = is_quad ? lpz + abz * ul1 + acz * ul2 : lpz;
+            const vf lx = yx - px, ly = yy - py, lz = yz - pz;
+            const vf dist2 = lx * lx + ly * ly + lz * lz;
+            const vf dist = vsqrt(dist2);
+            const vf inv_dist = 1.0f / vmax(dist, splat(1e-30f));
+            const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
+            const vf cos_s = wx * gx + wy * gy + wz * gz;        // at the surface
+            const vf cos_l = -(wx * nlx + wy * nly + wz * nlz);  // at a quad light
+            const vf falloff = gather(sc.light_attenuation, l3) +
+                               gather(sc.light_attenuation, l3 + 1u) * dist +
+                               gather(sc.light_attenuation, l3 + 2u) * dist2;
+            const vf area = gather(sc.quad_area, is_quad ? vu(l) : zero_u);
+            // Light sample density in solid angle, light choice included (1 for a point light:
+            // its contribution is intensity / falloff, divided by the pmf).
+            const vf pdf_quad = pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
+            const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
+            const vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok;
+            const vf w =
+                sc.mis ? (is_quad ? mis_weight(pdf_quad, cos_s * kInvPi, sc.balance) : one) : one;
+            const vf scale =
+                lit ? cos_s * kInvPi * w / (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f)))
+                    : zero;
+            st(contrib_r, beta_r * kr * gather(sc.light_intensity, l3) * scale);
+            st(contrib_g, beta_g * kg * gather(sc.light_intensity, l3 + 1u) * scale);
+            st(contrib_b, beta_b * kb * gather(sc.light_intensity, l3 + 2u) * scale);
+            st(shadow_valid, lit);
+            // A quad light's end is moved off the light towards the surface (its normal faces
+            // the surface wherever cos_l > 0) by mist's margin times its error bound.
+            const vf eyx = gather(sc.quad_sample_error, q3),
+                     eyy = gather(sc.quad_sample_error, q3 + 1u),
+                     eyz = gather(sc.quad_sample_error, q3 + 2u);
+            const vf toff =
+                kSpawnErrorMargin * (vabs(nlx) * eyx + vabs(nly) * eyy + vabs(nlz) * eyz);
+            const vf tx = yx + nlx * toff - ox, ty = yy + nly * toff - oy,
+                     tz = yz + nlz * toff - oz;
+            const vf tlen = vsqrt(tx * tx + ty * ty + tz * tz);
+            const vf tinv = 1.0f / vmax(tlen, splat(1e-30f));
+            st(shadow.org_x, ox), st(shadow.org_y, oy), st(shadow.org_z, oz);
+            st(shadow.dir_x, is_quad ? tx * tinv : wx);
+            st(shadow.dir_y, is_quad ? ty * tinv : wy);
+            st(shadow.dir_z, is_quad ? tz * tinv : wz);
+            st(shadow.tnear, zero);
+            st(shadow.tfar, (is_quad ? tlen : dist) * (1.0f - kShadowEpsilon));
+            st(shadow.time, zero);
+            st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
+        }
 
-        // Bounce (cosine-weighted; Lambert's weight f cos / pdf is kd), unless this was the
-        // last: with NEE on and nothing emissive its ray could find nothing.
-        const vi bounce = hit & (depth + 1 < sc.max_bounces) & reflects;
+        // Bounce (cosine-weighted, Lambert's own sampling: weight kd), unless it was the last;
+        // under NEE on, with nothing emissive but the lights, the last bounce's ray could find
+        // nothing that counts and is not traced.
+        const vi bounce = reflects & (sc.mis ? depth < sc.max_bounces : depth + 1 < sc.max_bounces);
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
         const vf r = vsqrt(u1);
         const vf lxl = r * cp, lyl = r * sp, lzl = vsqrt(vmax(zero, 1.0f - u1));
         // Frame around the normal (Duff et al. 2017, branchless).
-        const vf sign = gz >= 0 ? splat(1.0f) : splat(-1.0f);
+        const vf sign = gz >= 0 ? one : splat(-1.0f);
         const vf a = -1.0f / (sign + gz);
         const vf b = gx * gy * a;
         const vf t1x = 1.0f + sign * gx * gx * a, t1y = sign * b, t1z = -sign * gx;
@@ -390,10 +486,11 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         st(s.dx, bounce ? t1x * lxl + t2x * lyl + gx * lzl : dx);
         st(s.dy, bounce ? t1y * lxl + t2y * lyl + gy * lzl : dy);
         st(s.dz, bounce ? t1z * lxl + t2z * lyl + gz * lzl : dz);
-        const vf one = splat(1.0f);
-        st(s.beta_r, ldf(s.beta_r) * (bounce ? kr : one));
-        st(s.beta_g, ldf(s.beta_g) * (bounce ? kg : one));
-        st(s.beta_b, ldf(s.beta_b) * (bounce ? kb : one));
+        st(s.beta_r, beta_r * (bounce ? kr : one));
+        st(s.beta_g, beta_g * (bounce ? kg : one));
+        st(s.beta_b, beta_b * (bounce ? kb : one));
+        st(s.prev_pdf, lzl * kInvPi);
+        st(s.prev_x, px), st(s.prev_y, py), st(s.prev_z, pz);
         st(s.depth, depth - bounce);  // bounce is -1 where true
         st(s.camera, vi{});
         alignas(32) int ends[kLanes];

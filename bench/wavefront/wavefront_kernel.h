@@ -11,11 +11,16 @@
 namespace mist_wavefront {
 
 /// What the kernel can render: triangle meshes with flat normals, Lambertian materials, point
-/// lights (the course's attenuation), a pinhole camera, NEE on, cosine bounces, no roulette.
+/// lights (the course's attenuation) and quad lights (sampled by area), picked uniformly, a
+/// pinhole camera, NEE on or MIS (balance, or power with beta 2), BSDF (= cosine) bounces, no
+/// roulette, nothing emissive but the quad lights.
 struct KernelScene {
     RTCScene rtc = nullptr;
-    const uint32_t* geom_triangle_offset = nullptr;  ///< by geomID: first triangle in the tables
-    const uint32_t* triangle_vertices = nullptr;     ///< 3 global vertex indices per triangle
+    /// By geomID: first triangle in the tables, and whether the geometry is the quad lights'
+    /// (their primitives 2k and 2k + 1 are light k).
+    const uint32_t* geom_triangle_offset = nullptr;
+    const int32_t* geom_is_light = nullptr;
+    const uint32_t* triangle_vertices = nullptr;  ///< 3 global vertex indices per triangle
     const float* vertex_x = nullptr;
     const float* vertex_y = nullptr;
     const float* vertex_z = nullptr;
@@ -25,11 +30,21 @@ struct KernelScene {
     float eye[3], cam_u[3], cam_v[3], cam_w[3];
     float tan_half_x = 1, tan_half_y = 1;
     int width = 1, height = 1;
+    /// Lights, 3 floats per light and field unless said: quad lights first (light k is quad
+    /// light k, as in mist), then point lights.
     int light_count = 0;
-    const float* light_position = nullptr;     ///< 3 per light
-    const float* light_intensity = nullptr;    ///< 3 per light
-    const float* light_attenuation = nullptr;  ///< 3 per light: constant, linear, quadratic
+    int quad_light_count = 0;
+    const float* light_position = nullptr;     ///< point: position; quad: corner
+    const float* light_intensity = nullptr;    ///< point: intensity; quad: radiance
+    const float* light_attenuation = nullptr;  ///< point: constant, linear, quadratic
+    const float* quad_edge_ab = nullptr;
+    const float* quad_edge_ac = nullptr;
+    const float* quad_normal = nullptr;        ///< the emitting side
+    const float* quad_area = nullptr;          ///< 1 per quad light
+    const float* quad_sample_error = nullptr;  ///< mist's bound on a sampled point's error
     int max_bounces = 5;
+    bool mis = false;      ///< MIS (else NEE on: emission found by bounces counts 0)
+    bool balance = false;  ///< MIS weights: balance heuristic (else power, beta 2)
     uint32_t seed = 0;
     /// Trace each lane's ray alone (rtcIntersect1 / rtcOccluded1) instead of as an 8-ray
     /// packet: the shading stays 8-wide, so this separates the two.

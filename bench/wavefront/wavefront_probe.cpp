@@ -3,9 +3,9 @@
 // mist's own kernel (render_pass) and with the 8-wide kernel of wavefront_kernel.cpp, in
 // alternated runs on the same threads; records a stretch of each one's rays and traces them
 // again with Embree alone (replay_rays, every ray one by one with rtcIntersect1 /
-// rtcOccluded1); checks that the two images agree within their estimated noise (a Z-test per
-// 16x16 tile and channel, Bonferroni-corrected); and prints rays/s and the ratio to the replay
-// for both. A benchmark, not a test: see bench/wavefront/README.md.
+// rtcOccluded1); checks that the two images agree within their estimated noise (Z-tests per
+// 16x16 tile and over the whole image, per channel, Bonferroni-corrected); and prints rays/s
+// and its ratios to the replay and to mist bench's raw figure for both. A benchmark, not a test: see bench/wavefront/README.md.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
@@ -22,6 +22,7 @@
 #include "api/scene_loader.h"
 #include "api/settings.h"
 #include "bench/wavefront/wavefront_kernel.h"
+#include "renderer/math/float_error.h"
 #include "renderer/render.h"
 #include "renderer/scene/raw_throughput.h"
 #include "renderer/util/fp_env.h"
@@ -45,36 +46,37 @@ struct Options {
 std::string unsupported(const mist::Scene& scene, const mist::RenderSettings& s) {
     using namespace mist;
     if (s.integrator != IntegratorKind::PathTracer) return "integrator is not pathtracer";
-    if (s.nee != NeeMode::On) return "nexteventestimation is not on";
-    if (s.importance_sampling != DirectionSampling::Cosine)
-        return "importancesampling is not cosine";
+    if (s.nee == NeeMode::Off) return "nexteventestimation is off";
+    if (s.importance_sampling == DirectionSampling::Hemisphere)
+        return "importancesampling is hemisphere";
+    if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
+        return "the power heuristic's exponent is not 2";
     if (s.russian_roulette) return "russianroulette is on";
     if (s.max_depth < 0) return "maxdepth is unbounded";
     if (s.light_samples != 1) return "light_samples is not 1";
+    if (s.light_selection != LightSelection::Uniform && scene.lights.size() > 1)
+        return "light_selection is not uniform";
     if (!scene.spheres.empty()) return "the scene has spheres";
-    if (scene.quad_light_count > 0 || scene.features.has_area_lights)
-        return "the scene has quad lights";
     if (scene.features.has_emissive_surfaces) return "the scene has emissive surfaces";
     if (scene.lights.empty()) return "the scene has no light";
     for (const Light& l : scene.lights)
-        if (l.type != LightType::Point) return "a light is not a point light";
-    if (scene.lights.size() > 1 && s.light_selection != LightSelection::Uniform)
-        return "light_selection is not uniform";
+        if (l.type == LightType::Directional) return "a light is directional";
     for (const Material& m : scene.materials)
         if (m.type != MaterialType::Lambert && m.type != MaterialType::Black)
             return "a material is not Lambertian";
     for (const MeshData& mesh : scene.meshes)
         if (!mesh.normals.empty()) return "a mesh has vertex normals";
     for (const GeometryRecord& g : scene.geometries)
-        if (g.kind != GeometryKind::Mesh) return "a geometry is not a triangle mesh";
+        if (g.kind == GeometryKind::Spheres) return "the scene has spheres";
     return {};
 }
 
 /// The flat tables the kernel reads, and the KernelScene that points into them.
 struct KernelTables {
     std::vector<uint32_t> geom_offset, triangle_vertices;
+    std::vector<int32_t> geom_is_light;
     std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, light_position, light_intensity,
-        light_attenuation;
+        light_attenuation, quad_ab, quad_ac, quad_normal, quad_area, quad_error;
     wf::KernelScene scene;
 };
 
@@ -82,6 +84,8 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     uint32_t triangles = 0, vertices = 0;
     for (const mist::GeometryRecord& g : scene.geometries) {
         t.geom_offset.push_back(triangles);
+        t.geom_is_light.push_back(g.kind == mist::GeometryKind::QuadLights ? 1 : 0);
+        if (g.kind != mist::GeometryKind::Mesh) continue;
         const mist::MeshData& mesh = scene.meshes[g.index];
         for (const auto& tri : mesh.triangles) {
             for (uint32_t i : tri) t.triangle_vertices.push_back(vertices + i);
@@ -97,16 +101,38 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
         triangles += uint32_t(mesh.triangles.size());
         vertices += uint32_t(mesh.positions.size());
     }
+    // Lights as mist orders them (quad lights first); the quad tables get one dummy entry when
+    // there is no quad light, so that the kernel's clamped gathers stay in bounds.
     for (const mist::Light& l : scene.lights) {
+        const bool quad = l.type == mist::LightType::Quad;
+        const mist::QuadLight& q = l.quad;
+        const mist::Vec3f error =
+            mist::gamma_bound(4) *
+                (mist::abs(q.corner) + mist::abs(q.edge_ab) + mist::abs(q.edge_ac)) +
+            mist::abs(q.normal) * q.trace_offset();
         for (int i = 0; i < 3; ++i) {
-            t.light_position.push_back(l.point.position[i]);
-            t.light_intensity.push_back(l.point.intensity[i]);
-            t.light_attenuation.push_back(l.point.attenuation[i]);
+            t.light_position.push_back(quad ? q.corner[i] : l.point.position[i]);
+            t.light_intensity.push_back(quad ? q.radiance[i] : l.point.intensity[i]);
+            t.light_attenuation.push_back(quad ? (i == 0 ? 1.0f : 0.0f) : l.point.attenuation[i]);
+            if (quad) {
+                t.quad_ab.push_back(q.edge_ab[i]), t.quad_ac.push_back(q.edge_ac[i]);
+                t.quad_normal.push_back(q.normal[i]), t.quad_error.push_back(error[i]);
+            }
         }
+        if (quad) t.quad_area.push_back(q.area);
+    }
+    if (t.quad_area.empty()) {
+        t.quad_ab.assign(3, 0.0f), t.quad_ac.assign(3, 0.0f), t.quad_normal.assign(3, 0.0f);
+        t.quad_error.assign(3, 0.0f), t.quad_area.assign(1, 1.0f);
+    }
+    if (t.kd_r.empty()) {  // lights only: keep the triangle gathers in bounds too
+        t.triangle_vertices.assign(3, 0), t.kd_r.assign(1, 0.0f), t.kd_g.assign(1, 0.0f);
+        t.kd_b.assign(1, 0.0f), t.vx.assign(1, 0.0f), t.vy.assign(1, 0.0f), t.vz.assign(1, 0.0f);
     }
     wf::KernelScene& k = t.scene;
     k.rtc = scene.rtc_scene();
     k.geom_triangle_offset = t.geom_offset.data();
+    k.geom_is_light = t.geom_is_light.data();
     k.triangle_vertices = t.triangle_vertices.data();
     k.vertex_x = t.vx.data(), k.vertex_y = t.vy.data(), k.vertex_z = t.vz.data();
     k.kd_r = t.kd_r.data(), k.kd_g = t.kd_g.data(), k.kd_b = t.kd_b.data();
@@ -117,6 +143,12 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     k.tan_half_x = c.tan_half_x, k.tan_half_y = c.tan_half_y;
     k.width = c.width, k.height = c.height;
     k.light_count = int(scene.lights.size());
+    k.quad_light_count = int(scene.quad_light_count);
+    k.quad_edge_ab = t.quad_ab.data(), k.quad_edge_ac = t.quad_ac.data();
+    k.quad_normal = t.quad_normal.data(), k.quad_area = t.quad_area.data();
+    k.quad_sample_error = t.quad_error.data();
+    k.mis = s.nee == mist::NeeMode::Mis;
+    k.balance = s.mis_heuristic == mist::MisHeuristic::Balance;
     k.light_position = t.light_position.data();
     k.light_intensity = t.light_intensity.data();
     k.light_attenuation = t.light_attenuation.data();
@@ -225,8 +257,9 @@ mist::PassRayLogs interleave_paths(const mist::PassRayLogs& logs, size_t lanes) 
     return out;
 }
 
-/// Largest |Z| over 16x16 tiles and channels of the difference of the two images' tile means,
-/// with the variance each film estimates; also the number of tests.
+/// Largest |Z| of the difference of the two images' means, with the variance each film
+/// estimates, over the tests: per 16x16 tile and channel (local errors), and over the whole
+/// image per channel (small errors everywhere, which no single tile shows).
 struct Agreement {
     double max_abs_z = 0;
     int tests = 0;
@@ -234,26 +267,26 @@ struct Agreement {
 Agreement compare_images(const mist::Film& a, const std::vector<wf::PixelAccumulator>& b) {
     Agreement out;
     const int w = a.width(), h = a.height();
-    for (int ty = 0; ty < h; ty += 16)
-        for (int tx = 0; tx < w; tx += 16)
-            for (int c = 0; c < 3; ++c) {
-                double ma = 0, mb = 0, va = 0, vb = 0;
-                int n = 0;
-                for (int y = ty; y < std::min(ty + 16, h); ++y)
-                    for (int x = tx; x < std::min(tx + 16, w); ++x) {
-                        const mist::PixelStats& pa = a.pixel(x, y);
-                        const wf::PixelAccumulator& pb = b[size_t(y) * size_t(w) + size_t(x)];
-                        ma += pa.mean[c], va += pa.variance_of_mean()[c];
-                        mb += pb.mean[c];
-                        if (pb.count > 1)
-                            vb += pb.m2[c] / (double(pb.count) * double(pb.count - 1));
-                        ++n;
-                    }
-                if (va + vb <= 0) continue;  // both black: nothing to test
-                const double z = (ma - mb) / std::sqrt(va + vb);
-                out.max_abs_z = std::max(out.max_abs_z, std::abs(z));
-                ++out.tests;
+    auto test = [&](int x0, int y0, int x1, int y1, int c) {
+        double ma = 0, mb = 0, va = 0, vb = 0;
+        for (int y = y0; y < y1; ++y)
+            for (int x = x0; x < x1; ++x) {
+                const mist::PixelStats& pa = a.pixel(x, y);
+                const wf::PixelAccumulator& pb = b[size_t(y) * size_t(w) + size_t(x)];
+                ma += pa.mean[c], va += pa.variance_of_mean()[c];
+                mb += pb.mean[c];
+                if (pb.count > 1) vb += pb.m2[c] / (double(pb.count) * double(pb.count - 1));
             }
+        if (va + vb <= 0) return;  // both black: nothing to test
+        out.max_abs_z = std::max(out.max_abs_z, std::abs(ma - mb) / std::sqrt(va + vb));
+        ++out.tests;
+    };
+    for (int c = 0; c < 3; ++c) {
+        for (int ty = 0; ty < h; ty += 16)
+            for (int tx = 0; tx < w; tx += 16)
+                test(tx, ty, std::min(tx + 16, w), std::min(ty + 16, h), c);
+        test(0, 0, w, h, c);
+    }
     return out;
 }
 
@@ -330,6 +363,9 @@ int main(int argc, char** argv) {
         const mist::LoadedScene loaded = mist::load_scene_file(opt.scene);
         mist::apply_settings(settings, loaded.settings);
         settings.seed = opt.seed;
+        // The kernel samples quad lights by area only; mist's default `auto` takes solid-angle
+        // samples near a light.
+        settings.quad_light_sampling = mist::QuadLightSampling::Area;
         scene = mist::build_scene(loaded.scene);
     } catch (const std::exception& e) {
         std::fprintf(stderr, "%s\n", e.what());
@@ -404,8 +440,9 @@ int main(int argc, char** argv) {
         "own order's)\n",
         replay_interleaved.mrays_per_second(),
         replay_interleaved.mrays_per_second() / replay_mist.mrays_per_second());
-    std::printf("images: max |Z| %.2f over %d tile-channel tests (critical %.2f at 1%%): %s\n",
-                agree.max_abs_z, agree.tests, critical,
-                agree.max_abs_z <= critical ? "agree" : "DIFFER");
+    std::printf(
+        "images: max |Z| %.2f over %d tests (tiles and whole image, per channel; critical %.2f at "
+        "1%%): %s\n",
+        agree.max_abs_z, agree.tests, critical, agree.max_abs_z <= critical ? "agree" : "DIFFER");
     return agree.max_abs_z <= critical ? 0 : 1;
 }
