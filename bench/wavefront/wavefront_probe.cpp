@@ -5,7 +5,8 @@
 // again with Embree alone (replay_rays, every ray one by one with rtcIntersect1 /
 // rtcOccluded1); checks that the two images agree within their estimated noise (Z-tests per
 // 16x16 tile and over the whole image, per channel, Bonferroni-corrected); and prints rays/s
-// and its ratios to the replay and to mist bench's raw figure for both. A benchmark, not a test: see bench/wavefront/README.md.
+// and its ratios to the replay and to mist bench's raw figure for both. A benchmark, not a
+// test: see bench/wavefront/README.md.
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 #include <tbb/task_arena.h>
