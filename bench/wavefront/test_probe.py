@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """ctest wavefront_probe: the probe's 8-wide kernel renders what mist renders (its own Z-test of
 the two images, which exits 1 when they differ), with a point light and NEE, with a quad light
-and MIS, with packets and with single rays, and the
+and MIS, with Phong lobes, with packets and with single rays, and the
 probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
 Times are printed by the probe but never checked: it is a benchmark."""
 import argparse
@@ -13,6 +13,7 @@ HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
 SCENE = ROOT / "bench" / "embree-pathtracer" / "scenes" / "cornell_point.test"  # point light, NEE on
 AREA_MIS = HERE / "scenes" / "cornell_area_mis.test"  # a large quad light, MIS
+PHONG_MIS = HERE / "scenes" / "cornell_phong_mis.test"  # Lambert and Phong, quad light, MIS
 SKIP = 77  # ctest SKIP_RETURN_CODE
 
 
@@ -38,6 +39,8 @@ def main():
     expect(r.returncode == 0 and ": agree" in r.stdout, "packets: images agree", r)
     r = run(probe, AREA_MIS, "--spp", 4, "--seed", 3, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout, "quad light, MIS: images agree", r)
+    r = run(probe, PHONG_MIS, "--spp", 4, *quick)
+    expect(r.returncode == 0 and ": agree" in r.stdout, "Phong, MIS: images agree", r)
     r = run(probe, SCENE, "--spp", 4, "--single-rays", "--seed", 0, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
            "single rays: images agree", r)

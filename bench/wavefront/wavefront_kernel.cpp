@@ -129,6 +129,48 @@ inline void sincos_2pi(vf u, vf& s, vf& c) {
     s = half ? -s1 : s1;
 }
 
+/// log2 for x > 0: exponent from the bits, the mantissa brought into [sqrt(1/2), sqrt(2)), then
+/// ln m = 2 atanh(t), t = (m - 1) / (m + 1), to t^11 (|t| < 0.172: error under 1e-9).
+inline vf vlog2(vf x) {
+    vi bits = vi(x);
+    vi e = ((bits >> 23) & 0xff) - 127;
+    vf m = vf((bits & 0x007fffff) | 0x3f800000);  // [1, 2)
+    const vi big = m > 1.41421356f;
+    m = big ? m * 0.5f : m;
+    e = big ? e + 1 : e;
+    const vf t = (m - 1.0f) / (m + 1.0f), t2 = t * t;
+    const vf ln_m =
+        2.0f * t *
+        (1.0f + t2 * (1.0f / 3 + t2 * (1.0f / 5 + t2 * (1.0f / 7 + t2 * (1.0f / 9 + t2 / 11)))));
+    return __builtin_convertvector(e, vf) + ln_m * 1.44269504f;
+}
+
+/// 2^y: integer part into the exponent bits, 2^f = e^(f ln 2) for f in [0, 1) to degree 9
+/// (error under 2e-7); 0 below 2^-126 (flushed, as FTZ would).
+inline vf vexp2(vf y) {
+    y = y < 127.0f ? y : vf{} + 127.0f;
+    const vi under = y < -126.0f;
+    y = under ? vf{} : y;
+    const vi i = __builtin_convertvector(y, vi);  // truncation
+    vi fl = __builtin_convertvector(i, vf) > y ? i - 1 : i;
+    const vf f = (y - __builtin_convertvector(fl, vf)) * 0.693147181f;
+    const vf p =
+        1.0f +
+        f * (1.0f +
+             f * (0.5f + f * (1.0f / 6 +
+                              f * (1.0f / 24 +
+                                   f * (1.0f / 120 + f * (1.0f / 720 + f * (1.0f / 5040 +
+                                                                            f * (1.0f / 40320 +
+                                                                                 f / 362880))))))));
+    const vf scale = vf((fl + 127) << 23);
+    return under ? vf{} : p * scale;
+}
+
+/// x^s for x >= 0, s > 0 (0 where x is 0).
+inline vf vpow(vf x, vf s) {
+    return x > 0 ? vexp2(s * vlog2(x > 0 ? x : vf{} + 1.0f)) : vf{};
+}
+
 /// The lanes' path state, structure of arrays.
 struct Lanes {
     alignas(32) float ox[kLanes], oy[kLanes], oz[kLanes];
@@ -386,7 +428,31 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
         const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
         const vf kr = gather(sc.kd_r, tri), kg = gather(sc.kd_g, tri), kb = gather(sc.kd_b, tri);
-        const vi reflects = mesh_hit & ((kr > 0) | (kg > 0) | (kb > 0));
+        const vf sr = gather(sc.ks_r, tri), sg = gather(sc.ks_g, tri), sb = gather(sc.ks_b, tri);
+        const vf shin = gather(sc.shininess, tri), spec_p = gather(sc.specular_probability, tri);
+        const vi has_lobe = spec_p > 0;
+        // Whether any lane has a Phong lobe: if none, its pow is skipped for all 8 (a uniform
+        // branch, as a wavefront renderer would sort or skip per material).
+        const bool any_lobe = _mm256_movemask_ps(__m256(has_lobe)) != 0;
+        const vi reflects =
+            mesh_hit & ((kr > 0) | (kg > 0) | (kb > 0) | (sr > 0) | (sg > 0) | (sb > 0));
+        // The mirror direction of wo = -d about the normal, for the Phong lobe.
+        const vf cos_o = -(dx * gx + dy * gy + dz * gz);
+        const vf rx = 2.0f * cos_o * gx + dx, ry = 2.0f * cos_o * gy + dy,
+                 rz = 2.0f * cos_o * gz + dz;
+        // mist's Phong::eval (times cos) and ::pdf for world direction w, cos_i = w . n > 0:
+        // f cos = (kd / pi + ks (s + 2) / (2 pi) max(0, r . w)^s) cos_i,
+        // pdf = (1 - t) cos_i / pi + t (s + 1) / (2 pi) max(0, r . w)^s.
+        auto phong = [&](vf wx, vf wy, vf wz, vf cos_i, vf& fr, vf& fg, vf& fb, vf& pdf) {
+            const vf cos_r = vmax(zero, rx * wx + ry * wy + rz * wz);
+            const vf lobe =
+                any_lobe ? (has_lobe ? vpow(cos_r, shin) * (0.5f * kInvPi) : zero) : zero;
+            const vf spec = (shin + 2.0f) * lobe;
+            fr = (kr * kInvPi + sr * spec) * cos_i;
+            fg = (kg * kInvPi + sg * spec) * cos_i;
+            fb = (kb * kInvPi + sb * spec) * cos_i;
+            pdf = (1.0f - spec_p) * cos_i * kInvPi + spec_p * (shin + 1.0f) * lobe;
+        };
 
         // Random numbers: a counter hash per lane and dimension, in mist's order (light pick
         // when there are several lights, light sample, bounce).
@@ -398,7 +464,8 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf ul2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 1u)));
         const vf u1 = to_unit(hash32(key + 0x9e3779b9u * (dim + 2u)));
         const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 3u)));
-        st(s.dim, dim + 4u);
+        const vf u_lobe = to_unit(hash32(key + 0x9e3779b9u * (dim + 4u)));
+        st(s.dim, dim + 5u);
 
         // NEE: one light picked uniformly; a point light's one sample or a quad light's area
         // sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards) does.
@@ -436,14 +503,16 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             const vf pdf_quad = pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
             const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
             const vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok;
+            vf fr, fg, fb, pdf_brdf;
+            phong(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
+            const vf pdf_bsdf = sc.brdf_sampling ? pdf_brdf : cos_s * kInvPi;
             const vf w =
-                sc.mis ? (is_quad ? mis_weight(pdf_quad, cos_s * kInvPi, sc.balance) : one) : one;
+                sc.mis ? (is_quad ? mis_weight(pdf_quad, pdf_bsdf, sc.balance) : one) : one;
             const vf scale =
-                lit ? cos_s * kInvPi * w / (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f)))
-                    : zero;
-            st(contrib_r, beta_r * kr * gather(sc.light_intensity, l3) * scale);
-            st(contrib_g, beta_g * kg * gather(sc.light_intensity, l3 + 1u) * scale);
-            st(contrib_b, beta_b * kb * gather(sc.light_intensity, l3 + 2u) * scale);
+                lit ? w / (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f))) : zero;
+            st(contrib_r, beta_r * fr * gather(sc.light_intensity, l3) * scale);
+            st(contrib_g, beta_g * fg * gather(sc.light_intensity, l3 + 1u) * scale);
+            st(contrib_b, beta_b * fb * gather(sc.light_intensity, l3 + 2u) * scale);
             st(shadow_valid, lit);
             // A quad light's end is moved off the light towards the surface (its normal faces
             // the surface wherever cos_l > 0) by mist's margin times its error bound.
@@ -466,30 +535,47 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
         }
 
-        // Bounce (cosine-weighted, Lambert's own sampling: weight kd), unless it was the last;
-        // under NEE on, with nothing emissive but the lights, the last bounce's ray could find
-        // nothing that counts and is not traced.
-        const vi bounce = reflects & (sc.mis ? depth < sc.max_bounces : depth + 1 < sc.max_bounces);
+        // Bounce: a cosine sample around the normal, or (BSDF sampling, the specular lobe
+        // chosen with probability t) a power-cosine sample around the mirror direction; weight
+        // f cos / pdf. Not after the last bounce; under NEE on, with nothing emissive but the
+        // lights, the last bounce's ray could find nothing that counts and is not traced.
+        const vi specular = sc.brdf_sampling ? (u_lobe < spec_p) : vi{};
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
-        const vf r = vsqrt(u1);
-        const vf lxl = r * cp, lyl = r * sp, lzl = vsqrt(vmax(zero, 1.0f - u1));
-        // Frame around the normal (Duff et al. 2017, branchless).
-        const vf sign = gz >= 0 ? one : splat(-1.0f);
-        const vf a = -1.0f / (sign + gz);
-        const vf b = gx * gy * a;
-        const vf t1x = 1.0f + sign * gx * gx * a, t1y = sign * b, t1z = -sign * gx;
-        const vf t2x = b, t2y = sign + gy * gy * a, t2z = -gy;
+        const bool any_specular = _mm256_movemask_ps(__m256(specular)) != 0;
+        const vf z_cosine = vsqrt(vmax(zero, 1.0f - u1));
+        const vf z =
+            any_specular ? (specular ? vpow(u1, 1.0f / (shin + 1.0f)) : z_cosine) : z_cosine;
+        const vf rho = vsqrt(vmax(zero, 1.0f - z * z));
+        const vf lxl = rho * cp, lyl = rho * sp, lzl = z;
+        // Frame around the lobe's axis (Duff et al. 2017, branchless).
+        const vf axx = specular ? rx : gx, axy = specular ? ry : gy, axz = specular ? rz : gz;
+        const vf sign = axz >= 0 ? one : splat(-1.0f);
+        const vf a = -1.0f / (sign + axz);
+        const vf b = axx * axy * a;
+        const vf t1x = 1.0f + sign * axx * axx * a, t1y = sign * b, t1z = -sign * axx;
+        const vf t2x = b, t2y = sign + axy * axy * a, t2z = -axy;
+        const vf nx = t1x * lxl + t2x * lyl + axx * lzl, ny = t1y * lxl + t2y * lyl + axy * lzl,
+                 nz = t1z * lxl + t2z * lyl + axz * lzl;
+        const vf cos_n = nx * gx + ny * gy + nz * gz;
+        vf fr, fg, fb, pdf_brdf;
+        phong(nx, ny, nz, cos_n, fr, fg, fb, pdf_brdf);
+        const vf pdf_dir = sc.brdf_sampling ? pdf_brdf : cos_n * kInvPi;
+        const vf inv_pdf = 1.0f / vmax(pdf_dir, splat(1e-30f));
+        const vf wr = fr * inv_pdf, wg = fg * inv_pdf, wb = fb * inv_pdf;
+        const vi bounce = reflects &
+                          (sc.mis ? depth < sc.max_bounces : depth + 1 < sc.max_bounces) &
+                          (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0));
         st(s.ox, bounce ? ox : ldf(s.ox));
         st(s.oy, bounce ? oy : ldf(s.oy));
         st(s.oz, bounce ? oz : ldf(s.oz));
-        st(s.dx, bounce ? t1x * lxl + t2x * lyl + gx * lzl : dx);
-        st(s.dy, bounce ? t1y * lxl + t2y * lyl + gy * lzl : dy);
-        st(s.dz, bounce ? t1z * lxl + t2z * lyl + gz * lzl : dz);
-        st(s.beta_r, beta_r * (bounce ? kr : one));
-        st(s.beta_g, beta_g * (bounce ? kg : one));
-        st(s.beta_b, beta_b * (bounce ? kb : one));
-        st(s.prev_pdf, lzl * kInvPi);
+        st(s.dx, bounce ? nx : dx);
+        st(s.dy, bounce ? ny : dy);
+        st(s.dz, bounce ? nz : dz);
+        st(s.beta_r, beta_r * (bounce ? wr : one));
+        st(s.beta_g, beta_g * (bounce ? wg : one));
+        st(s.beta_b, beta_b * (bounce ? wb : one));
+        st(s.prev_pdf, pdf_dir);
         st(s.prev_x, px), st(s.prev_y, py), st(s.prev_z, pz);
         st(s.depth, depth - bounce);  // bounce is -1 where true
         st(s.camera, vi{});

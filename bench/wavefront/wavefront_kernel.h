@@ -10,9 +10,10 @@
 
 namespace mist_wavefront {
 
-/// What the kernel can render: triangle meshes with flat normals, Lambertian materials, point
+/// What the kernel can render: triangle meshes with flat normals, modified Phong (and Lambert)
+/// materials, point
 /// lights (the course's attenuation) and quad lights (sampled by area), picked uniformly, a
-/// pinhole camera, NEE on or MIS (balance, or power with beta 2), BSDF (= cosine) bounces, no
+/// pinhole camera, NEE on or MIS (balance, or power with beta 2), cosine or BSDF bounces, no
 /// roulette, nothing emissive but the quad lights.
 struct KernelScene {
     RTCScene rtc = nullptr;
@@ -24,9 +25,16 @@ struct KernelScene {
     const float* vertex_x = nullptr;
     const float* vertex_y = nullptr;
     const float* vertex_z = nullptr;
-    const float* kd_r = nullptr;  ///< per triangle
+    /// Per triangle: mist's modified Phong (Lambert is ks = 0): kd, ks, the exponent and the
+    /// probability of sampling the specular lobe (Phong::make's).
+    const float* kd_r = nullptr;
     const float* kd_g = nullptr;
     const float* kd_b = nullptr;
+    const float* ks_r = nullptr;
+    const float* ks_g = nullptr;
+    const float* ks_b = nullptr;
+    const float* shininess = nullptr;
+    const float* specular_probability = nullptr;
     float eye[3], cam_u[3], cam_v[3], cam_w[3];
     float tan_half_x = 1, tan_half_y = 1;
     int width = 1, height = 1;
@@ -43,8 +51,9 @@ struct KernelScene {
     const float* quad_area = nullptr;          ///< 1 per quad light
     const float* quad_sample_error = nullptr;  ///< mist's bound on a sampled point's error
     int max_bounces = 5;
-    bool mis = false;      ///< MIS (else NEE on: emission found by bounces counts 0)
-    bool balance = false;  ///< MIS weights: balance heuristic (else power, beta 2)
+    bool mis = false;            ///< MIS (else NEE on: emission found by bounces counts 0)
+    bool balance = false;        ///< MIS weights: balance heuristic (else power, beta 2)
+    bool brdf_sampling = false;  ///< bounces by the BSDF's own sampling (else cosine)
     uint32_t seed = 0;
     /// Trace each lane's ray alone (rtcIntersect1 / rtcOccluded1) instead of as an 8-ray
     /// packet: the shading stays 8-wide, so this separates the two.

@@ -63,8 +63,7 @@ std::string unsupported(const mist::Scene& scene, const mist::RenderSettings& s)
     for (const Light& l : scene.lights)
         if (l.type == LightType::Directional) return "a light is directional";
     for (const Material& m : scene.materials)
-        if (m.type != MaterialType::Lambert && m.type != MaterialType::Black)
-            return "a material is not Lambertian";
+        if (m.type == MaterialType::Ggx) return "a material is GGX";
     for (const MeshData& mesh : scene.meshes)
         if (!mesh.normals.empty()) return "a mesh has vertex normals";
     for (const GeometryRecord& g : scene.geometries)
@@ -76,8 +75,9 @@ std::string unsupported(const mist::Scene& scene, const mist::RenderSettings& s)
 struct KernelTables {
     std::vector<uint32_t> geom_offset, triangle_vertices;
     std::vector<int32_t> geom_is_light;
-    std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, light_position, light_intensity,
-        light_attenuation, quad_ab, quad_ac, quad_normal, quad_area, quad_error;
+    std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, shininess, spec_p,
+        light_position, light_intensity, light_attenuation, quad_ab, quad_ac, quad_normal,
+        quad_area, quad_error;
     wf::KernelScene scene;
 };
 
@@ -93,9 +93,16 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
         }
         for (uint32_t m : mesh.triangle_materials) {
             const mist::Material& mat = scene.materials[m];
-            const mist::Rgb kd =
-                mat.type == mist::MaterialType::Lambert ? mat.lambert.kd : mist::Rgb{};
+            // Lambert as Phong with ks = 0 (what Material::make_phong would have made it).
+            const bool phong = mat.type == mist::MaterialType::Phong;
+            const mist::Rgb kd = phong                                     ? mat.phong.kd
+                                 : mat.type == mist::MaterialType::Lambert ? mat.lambert.kd
+                                                                           : mist::Rgb{};
+            const mist::Rgb ks = phong ? mat.phong.ks : mist::Rgb{};
             t.kd_r.push_back(kd[0]), t.kd_g.push_back(kd[1]), t.kd_b.push_back(kd[2]);
+            t.ks_r.push_back(ks[0]), t.ks_g.push_back(ks[1]), t.ks_b.push_back(ks[2]);
+            t.shininess.push_back(phong ? mat.phong.shininess : 1.0f);
+            t.spec_p.push_back(phong ? mat.phong.specular_probability : 0.0f);
         }
         for (const mist::Vec3f& p : mesh.positions)
             t.vx.push_back(p.x), t.vy.push_back(p.y), t.vz.push_back(p.z);
@@ -129,6 +136,8 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     if (t.kd_r.empty()) {  // lights only: keep the triangle gathers in bounds too
         t.triangle_vertices.assign(3, 0), t.kd_r.assign(1, 0.0f), t.kd_g.assign(1, 0.0f);
         t.kd_b.assign(1, 0.0f), t.vx.assign(1, 0.0f), t.vy.assign(1, 0.0f), t.vz.assign(1, 0.0f);
+        t.ks_r.assign(1, 0.0f), t.ks_g.assign(1, 0.0f), t.ks_b.assign(1, 0.0f);
+        t.shininess.assign(1, 1.0f), t.spec_p.assign(1, 0.0f);
     }
     wf::KernelScene& k = t.scene;
     k.rtc = scene.rtc_scene();
@@ -137,6 +146,8 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     k.triangle_vertices = t.triangle_vertices.data();
     k.vertex_x = t.vx.data(), k.vertex_y = t.vy.data(), k.vertex_z = t.vz.data();
     k.kd_r = t.kd_r.data(), k.kd_g = t.kd_g.data(), k.kd_b = t.kd_b.data();
+    k.ks_r = t.ks_r.data(), k.ks_g = t.ks_g.data(), k.ks_b = t.ks_b.data();
+    k.shininess = t.shininess.data(), k.specular_probability = t.spec_p.data();
     const mist::Camera& c = scene.camera;
     for (int i = 0; i < 3; ++i) {
         k.eye[i] = c.eye[i], k.cam_u[i] = c.u[i], k.cam_v[i] = c.v[i], k.cam_w[i] = c.w[i];
@@ -150,6 +161,7 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     k.quad_sample_error = t.quad_error.data();
     k.mis = s.nee == mist::NeeMode::Mis;
     k.balance = s.mis_heuristic == mist::MisHeuristic::Balance;
+    k.brdf_sampling = s.importance_sampling == mist::DirectionSampling::Brdf;
     k.light_position = t.light_position.data();
     k.light_intensity = t.light_intensity.data();
     k.light_attenuation = t.light_attenuation.data();
