@@ -194,8 +194,9 @@ void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, uint32
     const uint32_t pixel = uint32_t(py) * uint32_t(sc.width) + uint32_t(px);
     s.key[k] = hash32(hash32(sc.seed ^ hash32(pixel + 0x9e3779b9u)) + sample);
     s.dim[k] = 0;
-    const float x = float(px) + next_1d(s, k);
-    const float y = float(py) + next_1d(s, k);
+    const bool centre = sc.centered_first_sample && sample == 0;
+    const float x = float(px) + (centre ? (next_1d(s, k), 0.5f) : next_1d(s, k));
+    const float y = float(py) + (centre ? (next_1d(s, k), 0.5f) : next_1d(s, k));
     // mist's Camera::generate_ray.
     const float half_w = 0.5f * float(sc.width), half_h = 0.5f * float(sc.height);
     const float a = sc.tan_half_x * (x - half_w) / half_w;
@@ -357,9 +358,11 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vi hit = live & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
         const vu geom = hit ? ldu(rh.hit.geomID) : zero_u;
         const vu prim = hit ? ldu(rh.hit.primID) : zero_u;
-        const vi light_hit =
-            hit & (vi(gather(reinterpret_cast<const uint32_t*>(sc.geom_is_light), geom)) != 0);
-        const vi mesh_hit = hit & ~light_hit;
+        const vi kind_code = vi(gather(reinterpret_cast<const uint32_t*>(sc.geom_kind), geom));
+        const vi light_hit = hit & (kind_code == int32_t(kGeometryQuadLights));
+        const vi sphere_hit = hit & (kind_code == int32_t(kGeometrySpheres));
+        const vi mesh_hit = hit & (kind_code == int32_t(kGeometryMesh));
+        const vi surface_hit = mesh_hit | sphere_hit;
         const vu tri = mesh_hit ? gather(sc.geom_triangle_offset, geom) + prim : zero_u;
         const vu i0 = gather(sc.triangle_vertices, tri * 3u);
         const vu i1 = gather(sc.triangle_vertices, tri * 3u + 1u);
@@ -373,13 +376,32 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf x2v = gather(sc.vertex_x, i2), y2v = gather(sc.vertex_y, i2),
                  z2v = gather(sc.vertex_z, i2);
         // Barycentric rebuild and its error bound (mist's triangle_point).
-        const vf px = x0v * b0 + x1v * u + x2v * v;
-        const vf py = y0v * b0 + y1v * u + y2v * v;
-        const vf pz = z0v * b0 + z1v * u + z2v * v;
-        const vf ex = kGamma7 * (vabs(x0v * b0) + vabs(x1v * u) + vabs(x2v * v));
-        const vf ey = kGamma7 * (vabs(y0v * b0) + vabs(y1v * u) + vabs(y2v * v));
-        const vf ez = kGamma7 * (vabs(z0v * b0) + vabs(z1v * u) + vabs(z2v * v));
+        vf px = x0v * b0 + x1v * u + x2v * v;
+        vf py = y0v * b0 + y1v * u + y2v * v;
+        vf pz = z0v * b0 + z1v * u + z2v * v;
+        vf ex = kGamma7 * (vabs(x0v * b0) + vabs(x1v * u) + vabs(x2v * v));
+        vf ey = kGamma7 * (vabs(y0v * b0) + vabs(y1v * u) + vabs(y2v * v));
+        vf ez = kGamma7 * (vabs(z0v * b0) + vabs(z1v * u) + vabs(z2v * v));
         const vf dx = ldf(s.dx), dy = ldf(s.dy), dz = ldf(s.dz);
+        // Embree's geometric normal for triangles; spheres are rebuilt one lane at a time by
+        // mist's own sphere_hit (the divergent, scalar part of this kernel).
+        vf gx = mesh_hit ? ldf(rh.hit.Ng_x) : zero, gy = mesh_hit ? ldf(rh.hit.Ng_y) : zero,
+           gz = mesh_hit ? ldf(rh.hit.Ng_z) : one;
+        vu material = gather(sc.triangle_material, tri);
+        if (_mm256_movemask_ps(__m256(sphere_hit)) != 0) {
+            for (int k = 0; k < kLanes; ++k) {
+                if (!sphere_hit[k]) continue;
+                const float o[3] = {s.ox[k], s.oy[k], s.oz[k]};
+                const float d[3] = {s.dx[k], s.dy[k], s.dz[k]};
+                float p[3], e[3], n[3];
+                uint32_t m = 0;
+                sc.sphere_hit(sc.sphere_user, rh.hit.primID[k], o, d, rh.ray.tfar[k], p, e, n, &m);
+                px[k] = p[0], py[k] = p[1], pz[k] = p[2];
+                ex[k] = e[0], ey[k] = e[1], ez[k] = e[2];
+                gx[k] = n[0], gy[k] = n[1], gz[k] = n[2];
+                material[k] = m;
+            }
+        }
         const vi depth = ldi(s.depth);
         const vf beta_r = ldf(s.beta_r), beta_g = ldf(s.beta_g), beta_b = ldf(s.beta_b);
         const float pmf = 1.0f / float(sc.light_count);
@@ -410,32 +432,33 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             const vf pdf_light = (cos_l > 0) & (dist2 > 0)
                                      ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
                                      : zero;
-            const vf w = depth == 0 ? one
-                         : sc.mis   ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
-                                    : zero;
+            const vf w = depth == 0 || sc.nee_off ? one
+                         : sc.mis ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
+                                  : zero;
             const vf e = (light_hit & front) ? w : zero;
             st(s.l_r, ldf(s.l_r) + beta_r * gather(sc.light_intensity, k3) * e);
             st(s.l_g, ldf(s.l_g) + beta_g * gather(sc.light_intensity, k3 + 1u) * e);
             st(s.l_b, ldf(s.l_b) + beta_b * gather(sc.light_intensity, k3 + 2u) * e);
         }
 
-        // Embree's geometric normal, unit, turned towards the viewer.
-        vf gx = mesh_hit ? ldf(rh.hit.Ng_x) : zero, gy = mesh_hit ? ldf(rh.hit.Ng_y) : zero,
-           gz = mesh_hit ? ldf(rh.hit.Ng_z) : one;
+        // The geometric normal, unit, turned towards the viewer.
         const vf ginv = 1.0f / vsqrt(vmax(gx * gx + gy * gy + gz * gz, splat(1e-30f)));
         const vf side = (gx * dx + gy * dy + gz * dz) > 0 ? -ginv : ginv;
         gx *= side, gy *= side, gz *= side;
         const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
         const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
-        const vf kr = gather(sc.kd_r, tri), kg = gather(sc.kd_g, tri), kb = gather(sc.kd_b, tri);
-        const vf sr = gather(sc.ks_r, tri), sg = gather(sc.ks_g, tri), sb = gather(sc.ks_b, tri);
-        const vf shin = gather(sc.shininess, tri), spec_p = gather(sc.specular_probability, tri);
+        const vf kr = gather(sc.kd_r, material), kg = gather(sc.kd_g, material),
+                 kb = gather(sc.kd_b, material);
+        const vf sr = gather(sc.ks_r, material), sg = gather(sc.ks_g, material),
+                 sb = gather(sc.ks_b, material);
+        const vf shin = gather(sc.shininess, material),
+                 spec_p = gather(sc.specular_probability, material);
         const vi has_lobe = spec_p > 0;
         // Whether any lane has a Phong lobe: if none, its pow is skipped for all 8 (a uniform
         // branch, as a wavefront renderer would sort or skip per material).
         const bool any_lobe = _mm256_movemask_ps(__m256(has_lobe)) != 0;
         const vi reflects =
-            mesh_hit & ((kr > 0) | (kg > 0) | (kb > 0) | (sr > 0) | (sg > 0) | (sb > 0));
+            surface_hit & ((kr > 0) | (kg > 0) | (kb > 0) | (sr > 0) | (sg > 0) | (sb > 0));
         // The mirror direction of wo = -d about the normal, for the Phong lobe.
         const vf cos_o = -(dx * gx + dy * gy + dz * gz);
         const vf rx = 2.0f * cos_o * gx + dx, ry = 2.0f * cos_o * gy + dy,
@@ -465,7 +488,8 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf u1 = to_unit(hash32(key + 0x9e3779b9u * (dim + 2u)));
         const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 3u)));
         const vf u_lobe = to_unit(hash32(key + 0x9e3779b9u * (dim + 4u)));
-        st(s.dim, dim + 5u);
+        const vf u_rr = to_unit(hash32(key + 0x9e3779b9u * (dim + 5u)));
+        st(s.dim, dim + 6u);
 
         // NEE: one light picked uniformly; a point light's one sample or a quad light's area
         // sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards) does.
@@ -502,10 +526,13 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             // its contribution is intensity / falloff, divided by the pmf).
             const vf pdf_quad = pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
             const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
-            const vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok;
+            const vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok &
+                           (sc.nee_off ? vi{} : ~vi{});
             vf fr, fg, fb, pdf_brdf;
             phong(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
-            const vf pdf_bsdf = sc.brdf_sampling ? pdf_brdf : cos_s * kInvPi;
+            const vf pdf_bsdf = sc.brdf_sampling         ? pdf_brdf
+                                : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
+                                                         : cos_s * kInvPi;
             const vf w =
                 sc.mis ? (is_quad ? mis_weight(pdf_quad, pdf_bsdf, sc.balance) : one) : one;
             const vf scale =
@@ -543,7 +570,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
         const bool any_specular = _mm256_movemask_ps(__m256(specular)) != 0;
-        const vf z_cosine = vsqrt(vmax(zero, 1.0f - u1));
+        const vf z_cosine = sc.hemisphere_sampling ? u1 : vsqrt(vmax(zero, 1.0f - u1));
         const vf z =
             any_specular ? (specular ? vpow(u1, 1.0f / (shin + 1.0f)) : z_cosine) : z_cosine;
         const vf rho = vsqrt(vmax(zero, 1.0f - z * z));
@@ -560,12 +587,25 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf cos_n = nx * gx + ny * gy + nz * gz;
         vf fr, fg, fb, pdf_brdf;
         phong(nx, ny, nz, cos_n, fr, fg, fb, pdf_brdf);
-        const vf pdf_dir = sc.brdf_sampling ? pdf_brdf : cos_n * kInvPi;
+        const vf pdf_dir = sc.brdf_sampling         ? pdf_brdf
+                           : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
+                                                    : cos_n * kInvPi;
         const vf inv_pdf = 1.0f / vmax(pdf_dir, splat(1e-30f));
-        const vf wr = fr * inv_pdf, wg = fg * inv_pdf, wb = fb * inv_pdf;
-        const vi bounce = reflects &
-                          (sc.mis ? depth < sc.max_bounces : depth + 1 < sc.max_bounces) &
-                          (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0));
+        vf wr = fr * inv_pdf, wg = fg * inv_pdf, wb = fb * inv_pdf;
+        const bool last_ray_useless = !sc.nee_off && !sc.mis;  // NEE on
+        vi bounce = reflects &
+                    (last_ray_useless ? depth + 1 < sc.max_bounces : depth < sc.max_bounces) &
+                    (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0));
+        if (sc.russian_roulette) {
+            // mist's rule: continue with probability min(max component of throughput, 1).
+            const vf tr = beta_r * wr, tg = beta_g * wg, tb = beta_b * wb;
+            const vf survive =
+                vmax(vmax(vmax(tr, tg), tb) > 1.0f ? one : vmax(vmax(tr, tg), tb), zero);
+            const vi played = bounce & (depth >= sc.rr_depth);
+            bounce &= ~played | (u_rr < survive);
+            const vf inv_survive = played ? 1.0f / vmax(survive, splat(1e-30f)) : one;
+            wr *= inv_survive, wg *= inv_survive, wb *= inv_survive;
+        }
         st(s.ox, bounce ? ox : ldf(s.ox));
         st(s.oy, bounce ? oy : ldf(s.oy));
         st(s.oz, bounce ? oz : ldf(s.oz));

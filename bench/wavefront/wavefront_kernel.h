@@ -10,22 +10,22 @@
 
 namespace mist_wavefront {
 
-/// What the kernel can render: triangle meshes with flat normals, modified Phong (and Lambert)
-/// materials, point
-/// lights (the course's attenuation) and quad lights (sampled by area), picked uniformly, a
-/// pinhole camera, NEE on or MIS (balance, or power with beta 2), cosine or BSDF bounces, no
-/// roulette, nothing emissive but the quad lights.
+/// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong
+/// (and Lambert) materials, point lights (the course's attenuation) and quad lights (sampled by
+/// area), picked uniformly, a pinhole camera, NEE off, on or MIS (balance, or power with beta 2),
+/// hemisphere, cosine or BSDF bounces, Russian roulette, nothing emissive but the quad lights.
 struct KernelScene {
     RTCScene rtc = nullptr;
-    /// By geomID: first triangle in the tables, and whether the geometry is the quad lights'
-    /// (their primitives 2k and 2k + 1 are light k).
+    /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
+    /// the quad lights' primitives 2k and 2k + 1 are light k).
     const uint32_t* geom_triangle_offset = nullptr;
-    const int32_t* geom_is_light = nullptr;
+    const int32_t* geom_kind = nullptr;
     const uint32_t* triangle_vertices = nullptr;  ///< 3 global vertex indices per triangle
     const float* vertex_x = nullptr;
     const float* vertex_y = nullptr;
     const float* vertex_z = nullptr;
-    /// Per triangle: mist's modified Phong (Lambert is ks = 0): kd, ks, the exponent and the
+    const uint32_t* triangle_material = nullptr;  ///< per triangle
+    /// Per material: mist's modified Phong (Lambert is ks = 0): kd, ks, the exponent and the
     /// probability of sampling the specular lobe (Phong::make's).
     const float* kd_r = nullptr;
     const float* kd_g = nullptr;
@@ -50,10 +50,21 @@ struct KernelScene {
     const float* quad_normal = nullptr;        ///< the emitting side
     const float* quad_area = nullptr;          ///< 1 per quad light
     const float* quad_sample_error = nullptr;  ///< mist's bound on a sampled point's error
+    /// A sphere's hit rebuilt by mist's own sphere_hit (a scalar call per lane that hit one):
+    /// point, its error bound, unit normal, material.
+    void (*sphere_hit)(const void* user, uint32_t prim, const float origin[3],
+                       const float direction[3], float t, float p[3], float p_error[3],
+                       float normal[3], uint32_t* material) = nullptr;
+    const void* sphere_user = nullptr;
     int max_bounces = 5;
-    bool mis = false;            ///< MIS (else NEE on: emission found by bounces counts 0)
-    bool balance = false;        ///< MIS weights: balance heuristic (else power, beta 2)
-    bool brdf_sampling = false;  ///< bounces by the BSDF's own sampling (else cosine)
+    bool nee_off = false;              ///< no light samples: emission found by bounces counts fully
+    bool mis = false;                  ///< MIS (else NEE on: emission found by bounces counts 0)
+    bool balance = false;              ///< MIS weights: balance heuristic (else power, beta 2)
+    bool brdf_sampling = false;        ///< bounces by the BSDF's own sampling (else cosine)
+    bool hemisphere_sampling = false;  ///< bounces uniform over the hemisphere (else cosine)
+    bool russian_roulette = false;     ///< after each bounce from depth rr_depth on
+    int rr_depth = 0;
+    bool centered_first_sample = false;  ///< sample 0 of a pixel through its centre
     uint32_t seed = 0;
     /// Trace each lane's ray alone (rtcIntersect1 / rtcOccluded1) instead of as an 8-ray
     /// packet: the shading stays 8-wide, so this separates the two.
@@ -65,6 +76,12 @@ struct PixelAccumulator {
     uint32_t count;
     float mean[3];
     float m2[3];
+};
+
+enum GeometryKindCode : int32_t {
+    kGeometryMesh = 0,
+    kGeometryQuadLights = 1,
+    kGeometrySpheres = 2
 };
 
 enum RecordedKind : uint8_t { kRecordedCamera = 0, kRecordedBounce = 1, kRecordedShadow = 2 };

@@ -47,34 +47,43 @@ struct Options {
 std::string unsupported(const mist::Scene& scene, const mist::RenderSettings& s) {
     using namespace mist;
     if (s.integrator != IntegratorKind::PathTracer) return "integrator is not pathtracer";
-    if (s.nee == NeeMode::Off) return "nexteventestimation is off";
-    if (s.importance_sampling == DirectionSampling::Hemisphere)
-        return "importancesampling is hemisphere";
+    if (s.sampler == SamplerKind::Sobol) return "the sampler is sobol";
     if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
         return "the power heuristic's exponent is not 2";
-    if (s.russian_roulette) return "russianroulette is on";
-    if (s.max_depth < 0) return "maxdepth is unbounded";
     if (s.light_samples != 1) return "light_samples is not 1";
     if (s.light_selection != LightSelection::Uniform && scene.lights.size() > 1)
         return "light_selection is not uniform";
-    if (!scene.spheres.empty()) return "the scene has spheres";
     if (scene.features.has_emissive_surfaces) return "the scene has emissive surfaces";
     if (scene.lights.empty()) return "the scene has no light";
-    for (const Light& l : scene.lights)
+    for (const Light& l : scene.lights) {
         if (l.type == LightType::Directional) return "a light is directional";
+        if (l.type == LightType::Point && s.nee == NeeMode::Off)
+            return "a point light with nexteventestimation off";
+    }
     for (const Material& m : scene.materials)
         if (m.type == MaterialType::Ggx) return "a material is GGX";
     for (const MeshData& mesh : scene.meshes)
         if (!mesh.normals.empty()) return "a mesh has vertex normals";
-    for (const GeometryRecord& g : scene.geometries)
-        if (g.kind == GeometryKind::Spheres) return "the scene has spheres";
     return {};
+}
+
+/// mist's sphere_hit for one lane of the kernel (KernelScene::sphere_hit).
+void sphere_hit_for_kernel(const void* user, uint32_t prim, const float origin[3],
+                           const float direction[3], float t, float p[3], float p_error[3],
+                           float normal[3], uint32_t* material) {
+    const auto& scene = *static_cast<const mist::Scene*>(user);
+    const mist::Ray ray{{origin[0], origin[1], origin[2]},
+                        {direction[0], direction[1], direction[2]}};
+    mist::SurfaceHit hit;
+    mist::sphere_hit(scene.spheres[prim], ray, t, hit);
+    for (int i = 0; i < 3; ++i) p[i] = hit.p[i], p_error[i] = hit.p_error[i], normal[i] = hit.ng[i];
+    *material = hit.material;
 }
 
 /// The flat tables the kernel reads, and the KernelScene that points into them.
 struct KernelTables {
-    std::vector<uint32_t> geom_offset, triangle_vertices;
-    std::vector<int32_t> geom_is_light;
+    std::vector<uint32_t> geom_offset, triangle_vertices, triangle_material;
+    std::vector<int32_t> geom_kind;
     std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, shininess, spec_p,
         light_position, light_intensity, light_attenuation, quad_ab, quad_ac, quad_normal,
         quad_area, quad_error;
@@ -85,29 +94,32 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     uint32_t triangles = 0, vertices = 0;
     for (const mist::GeometryRecord& g : scene.geometries) {
         t.geom_offset.push_back(triangles);
-        t.geom_is_light.push_back(g.kind == mist::GeometryKind::QuadLights ? 1 : 0);
+        t.geom_kind.push_back(g.kind == mist::GeometryKind::QuadLights ? wf::kGeometryQuadLights
+                              : g.kind == mist::GeometryKind::Spheres  ? wf::kGeometrySpheres
+                                                                       : wf::kGeometryMesh);
         if (g.kind != mist::GeometryKind::Mesh) continue;
         const mist::MeshData& mesh = scene.meshes[g.index];
         for (const auto& tri : mesh.triangles) {
             for (uint32_t i : tri) t.triangle_vertices.push_back(vertices + i);
         }
-        for (uint32_t m : mesh.triangle_materials) {
-            const mist::Material& mat = scene.materials[m];
-            // Lambert as Phong with ks = 0 (what Material::make_phong would have made it).
-            const bool phong = mat.type == mist::MaterialType::Phong;
-            const mist::Rgb kd = phong                                     ? mat.phong.kd
-                                 : mat.type == mist::MaterialType::Lambert ? mat.lambert.kd
-                                                                           : mist::Rgb{};
-            const mist::Rgb ks = phong ? mat.phong.ks : mist::Rgb{};
-            t.kd_r.push_back(kd[0]), t.kd_g.push_back(kd[1]), t.kd_b.push_back(kd[2]);
-            t.ks_r.push_back(ks[0]), t.ks_g.push_back(ks[1]), t.ks_b.push_back(ks[2]);
-            t.shininess.push_back(phong ? mat.phong.shininess : 1.0f);
-            t.spec_p.push_back(phong ? mat.phong.specular_probability : 0.0f);
-        }
+        for (uint32_t m : mesh.triangle_materials) t.triangle_material.push_back(m);
         for (const mist::Vec3f& p : mesh.positions)
             t.vx.push_back(p.x), t.vy.push_back(p.y), t.vz.push_back(p.z);
         triangles += uint32_t(mesh.triangles.size());
         vertices += uint32_t(mesh.positions.size());
+    }
+    // Materials: Lambert as Phong with ks = 0 (what Material::make_phong would have made it),
+    // black as kd = ks = 0.
+    for (const mist::Material& mat : scene.materials) {
+        const bool phong = mat.type == mist::MaterialType::Phong;
+        const mist::Rgb kd = phong                                     ? mat.phong.kd
+                             : mat.type == mist::MaterialType::Lambert ? mat.lambert.kd
+                                                                       : mist::Rgb{};
+        const mist::Rgb ks = phong ? mat.phong.ks : mist::Rgb{};
+        t.kd_r.push_back(kd[0]), t.kd_g.push_back(kd[1]), t.kd_b.push_back(kd[2]);
+        t.ks_r.push_back(ks[0]), t.ks_g.push_back(ks[1]), t.ks_b.push_back(ks[2]);
+        t.shininess.push_back(phong ? mat.phong.shininess : 1.0f);
+        t.spec_p.push_back(phong ? mat.phong.specular_probability : 0.0f);
     }
     // Lights as mist orders them (quad lights first); the quad tables get one dummy entry when
     // there is no quad light, so that the kernel's clamped gathers stay in bounds.
@@ -133,16 +145,17 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
         t.quad_ab.assign(3, 0.0f), t.quad_ac.assign(3, 0.0f), t.quad_normal.assign(3, 0.0f);
         t.quad_error.assign(3, 0.0f), t.quad_area.assign(1, 1.0f);
     }
-    if (t.kd_r.empty()) {  // lights only: keep the triangle gathers in bounds too
-        t.triangle_vertices.assign(3, 0), t.kd_r.assign(1, 0.0f), t.kd_g.assign(1, 0.0f);
-        t.kd_b.assign(1, 0.0f), t.vx.assign(1, 0.0f), t.vy.assign(1, 0.0f), t.vz.assign(1, 0.0f);
-        t.ks_r.assign(1, 0.0f), t.ks_g.assign(1, 0.0f), t.ks_b.assign(1, 0.0f);
-        t.shininess.assign(1, 1.0f), t.spec_p.assign(1, 0.0f);
+    if (t.triangle_material.empty()) {  // no mesh: keep the triangle gathers in bounds too
+        t.triangle_vertices.assign(3, 0), t.triangle_material.assign(1, 0);
+        t.vx.assign(1, 0.0f), t.vy.assign(1, 0.0f), t.vz.assign(1, 0.0f);
     }
     wf::KernelScene& k = t.scene;
     k.rtc = scene.rtc_scene();
     k.geom_triangle_offset = t.geom_offset.data();
-    k.geom_is_light = t.geom_is_light.data();
+    k.geom_kind = t.geom_kind.data();
+    k.triangle_material = t.triangle_material.data();
+    k.sphere_hit = sphere_hit_for_kernel;
+    k.sphere_user = &scene;
     k.triangle_vertices = t.triangle_vertices.data();
     k.vertex_x = t.vx.data(), k.vertex_y = t.vy.data(), k.vertex_z = t.vz.data();
     k.kd_r = t.kd_r.data(), k.kd_g = t.kd_g.data(), k.kd_b = t.kd_b.data();
@@ -165,7 +178,12 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     k.light_position = t.light_position.data();
     k.light_intensity = t.light_intensity.data();
     k.light_attenuation = t.light_attenuation.data();
-    k.max_bounces = s.max_depth;
+    k.max_bounces = s.max_depth < 0 ? mist::kMaxPathBounces : s.max_depth;
+    k.nee_off = s.nee == mist::NeeMode::Off;
+    k.hemisphere_sampling = s.importance_sampling == mist::DirectionSampling::Hemisphere;
+    k.russian_roulette = s.russian_roulette;
+    k.rr_depth = s.rr_depth;
+    k.centered_first_sample = s.sampler == mist::SamplerKind::Centered;
     k.seed = uint32_t(s.seed ^ (s.seed >> 32));
 }
 
@@ -200,9 +218,11 @@ RunResult render_wavefront(const KernelTables& t, uint32_t spp,
             const int y1 = std::min(y0 + mist::kTileSize, k.height);
             wf::RayRecord record;
             if (logs) {
-                // Every ray of the tile: at most 2 per bounce plus the camera ray, per sample.
-                const size_t cap = size_t(x1 - x0) * size_t(y1 - y0) * spp *
-                                   size_t(2 * std::max(k.max_bounces, 0) + 1);
+                // Every ray of the tile, up to 2 per bounce plus the camera ray per sample, or
+                // the first 2^18 of them where roulette allows very long paths.
+                const size_t cap = std::min<size_t>(size_t(x1 - x0) * size_t(y1 - y0) * spp *
+                                                        size_t(2 * std::max(k.max_bounces, 0) + 1),
+                                                    size_t(1) << 18);
                 buffer.resize(cap), kinds.resize(cap);
                 record = {buffer.data(), kinds.data(), cap, 0};
             }
