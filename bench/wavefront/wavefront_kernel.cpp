@@ -5,12 +5,13 @@
 // packets stay full until the tile runs out of samples.
 //
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_probe.cpp
-// checks them): the same estimator (emission found by a ray counted at the camera and weighted
-// against light sampling under MIS, NEE to one light picked uniformly, point lights and quad
-// lights sampled by area, cosine bounces with weight kd, under NEE on the last bounce's ray not
-// traced), the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6), but its own
-// random numbers (a counter hash per sample and dimension), so its image agrees with mist's
-// within noise, not bit for bit.
+// checks them; bench/wavefront/README.md lists them): the same estimator (emission found by a
+// ray, weighted against light sampling under MIS; NEE to one light picked uniformly, point
+// lights and quad lights sampled by area; hemisphere, cosine or Phong bounces with weight
+// f cos / pdf; mist's roulette; under NEE on the last bounce's ray not traced), the same
+// hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through mist's own
+// sphere_hit), but its own random numbers (a counter hash per sample and dimension), so its
+// image agrees with mist's within noise, not bit for bit.
 #include "bench/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
