@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """ctest wavefront_probe: the probe's 8-wide kernel renders what mist renders (its own Z-test of
 the two images, which exits 1 when they differ), with a point light and NEE, with a quad light
-and MIS, with Phong lobes, on two of mist bench's scenes (spheres, roulette, NEE off), with
-packets and with single rays, and the
+and MIS, with Phong lobes, on all five of mist bench's scenes, with packets and with single
+rays, and the
 probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
 Times are printed by the probe but never checked: it is a benchmark."""
 import argparse
@@ -42,22 +42,24 @@ def main():
     expect(r.returncode == 0 and ": agree" in r.stdout, "quad light, MIS: images agree", r)
     r = run(probe, PHONG_MIS, "--spp", 4, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout, "Phong, MIS: images agree", r)
-    # Two of mist bench's own scenes: NEE off with hemisphere sampling, and MIS with roulette,
-    # both with a Phong sphere (rebuilt by mist's sphere_hit, lane by lane).
-    for bench_scene in ("cornell_simple", "cornell_mis"):
+    # mist bench's five scenes as they are: NEE off with hemisphere sampling, MIS with roulette,
+    # Phong and GGX spheres (rebuilt by mist's sphere_hit, lane by lane), the dragon's 100k
+    # triangles, the Veach plates' five lights.
+    for bench_scene in ("cornell_simple", "cornell_mis", "dragon", "ggx_spheres", "veach_mis"):
         r = run(probe, ROOT / "scenes" / "bench" / f"{bench_scene}.test", "--spp", 8, *quick)
         expect(r.returncode == 0 and ": agree" in r.stdout, f"{bench_scene}: images agree", r)
     r = run(probe, SCENE, "--spp", 4, "--single-rays", "--seed", 0, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
            "single rays: images agree", r)
 
-    unsupported = ROOT / "scenes" / "bench" / "ggx_spheres.test"
-    r = run(probe, unsupported, "--spp", 1)
-    expect(r.returncode == 2 and "cannot render it: a material is GGX" in r.stderr,
-           "unsupported scene refused", r)
+    for scene, why in (("whitted_table.test", "integrator is not pathtracer"),
+                       ("meshes.json", "a mesh has vertex normals")):
+        r = run(probe, ROOT / "scenes" / scene, "--spp", 2)
+        expect(r.returncode == 2 and f"cannot render it: {why}" in r.stderr,
+               f"{scene} refused", r)
     r = run(probe, ROOT / "no-such-scene.test")
     expect(r.returncode == 2 and "no-such-scene.test" in r.stderr, "missing file refused", r)
-    for bad in (["--spp", "x"], ["--spp", "0"], ["--spp", "4x"], ["--min-seconds", "-1"], ["--what"]):
+    for bad in (["--spp", "x"], ["--spp", "1"], ["--spp", "4x"], ["--min-seconds", "-1"], ["--what"]):
         r = run(probe, SCENE, *bad)
         expect(r.returncode == 2 and "usage:" in r.stderr, f"bad arguments {bad} refused", r)
     r = run(probe)

@@ -458,8 +458,11 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         // Whether any lane has a Phong lobe: if none, its pow is skipped for all 8 (a uniform
         // branch, as a wavefront renderer would sort or skip per material).
         const bool any_lobe = _mm256_movemask_ps(__m256(has_lobe)) != 0;
+        // mist's Material::reflects(): every material but the lights' black one (a GGX lobe
+        // with ks = 0 still has Schlick's Fresnel term at grazing angles).
         const vi reflects =
-            surface_hit & ((kr > 0) | (kg > 0) | (kb > 0) | (sr > 0) | (sg > 0) | (sb > 0));
+            surface_hit &
+            (vi(gather(reinterpret_cast<const uint32_t*>(sc.material_reflects), material)) != 0);
         // The mirror direction of wo = -d about the normal, for the Phong lobe.
         const vf cos_o = -(dx * gx + dy * gy + dz * gz);
         const vf rx = 2.0f * cos_o * gx + dx, ry = 2.0f * cos_o * gy + dy,
@@ -476,6 +479,58 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             fg = (kg * kInvPi + sg * spec) * cos_i;
             fb = (kb * kInvPi + sb * spec) * cos_i;
             pdf = (1.0f - spec_p) * cos_i * kInvPi + spec_p * (shin + 1.0f) * lobe;
+        };
+        // mist's Ggx::eval (times cos) and ::pdf (Walter et al. 2007 with a diffuse base,
+        // renderer/materials/ggx.h), in the frame (f1, f2, n) around the normal.
+        const vi is_ggx =
+            vi(gather(reinterpret_cast<const uint32_t*>(sc.material_is_ggx), material)) != 0;
+        const bool any_ggx = _mm256_movemask_ps(__m256(is_ggx & surface_hit)) != 0;
+        const vf alpha = gather(sc.alpha, material), alpha2 = alpha * alpha;
+        const vf nsign = gz >= 0 ? one : splat(-1.0f);
+        const vf na = -1.0f / (nsign + gz), nb = gx * gy * na;
+        const vf f1x = 1.0f + nsign * gx * gx * na, f1y = nsign * nb, f1z = -nsign * gx;
+        const vf f2x = nb, f2y = nsign + gy * gy * na, f2z = -gy;
+        const vf wo_x = -(dx * f1x + dy * f1y + dz * f1z), wo_y = -(dx * f2x + dy * f2y + dz * f2z);
+        const vf wo_z = cos_o;
+        auto g1 = [&](vf c) {
+            const vf c2 = c * c;
+            return c > 0 ? 2.0f * c / (c + vsqrt(c2 + alpha2 * (1.0f - c2))) : zero;
+        };
+        auto ggx_d = [&](vf c) {
+            const vf c2 = c * c;
+            const vf sin2 = vmax(zero, (1.0f - c) * (1.0f + c));
+            const vf k = sin2 + c2 * alpha2;
+            return c > 0 ? alpha2 / (kPi * k * k) : zero;
+        };
+        const vf g1_o = any_ggx ? g1(wo_z) : zero;
+        auto ggx = [&](vf wx, vf wy, vf wz, vf cos_i, vf& fr, vf& fg, vf& fb, vf& pdf) {
+            const vf wi_x = wx * f1x + wy * f1y + wz * f1z, wi_y = wx * f2x + wy * f2y + wz * f2z;
+            const vf sx = wi_x + wo_x, sy = wi_y + wo_y, sz = cos_i + wo_z;
+            const vf len = vsqrt(sx * sx + sy * sy + sz * sz);
+            const vi has_h = len > 0;
+            const vf inv_len = 1.0f / vmax(len, splat(1e-30f));
+            const vf hz = sz * inv_len;
+            const vf wi_h = vmax(zero, (wi_x * sx + wi_y * sy + cos_i * sz) * inv_len);
+            const vf m = 1.0f - wi_h, m2 = m * m, schlick = m2 * m2 * m;
+            const vf d = ggx_d(hz);
+            const vf spec = has_h ? g1(cos_i) * g1_o * d / (4.0f * cos_i * wo_z) : zero;
+            fr = (kr * kInvPi + (sr + (1.0f - sr) * schlick) * spec) * cos_i;
+            fg = (kg * kInvPi + (sg + (1.0f - sg) * schlick) * spec) * cos_i;
+            fb = (kb * kInvPi + (sb + (1.0f - sb) * schlick) * spec) * cos_i;
+            pdf = (1.0f - spec_p) * cos_i * kInvPi +
+                  (has_h ? spec_p * g1_o * d / (4.0f * wo_z) : zero);
+        };
+        // The material's f cos and BSDF-sampling pdf, Phong or GGX per lane.
+        auto bsdf = [&](vf wx, vf wy, vf wz, vf cos_i, vf& fr, vf& fg, vf& fb, vf& pdf) {
+            phong(wx, wy, wz, cos_i, fr, fg, fb, pdf);
+            if (!any_ggx) return;
+            vf gr, gg, gb, gpdf;
+            ggx(wx, wy, wz, cos_i, gr, gg, gb, gpdf);
+            fr = is_ggx ? gr : fr, fg = is_ggx ? gg : fg, fb = is_ggx ? gb : fb;
+            pdf = is_ggx ? gpdf : pdf;
+            const vi above = (cos_i > 0) & (wo_z > 0);
+            fr = above ? fr : zero, fg = above ? fg : zero, fb = above ? fb : zero;
+            pdf = above ? pdf : zero;
         };
 
         // Random numbers: a counter hash per lane and dimension, in mist's order (light pick
@@ -527,10 +582,12 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             // its contribution is intensity / falloff, divided by the pmf).
             const vf pdf_quad = pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
             const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
-            const vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok &
-                           (sc.nee_off ? vi{} : ~vi{});
+            vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok &
+                     (sc.nee_off ? vi{} : ~vi{});
             vf fr, fg, fb, pdf_brdf;
-            phong(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
+            bsdf(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
+            // mist traces no shadow ray where the BSDF is black for the light's direction.
+            lit &= (fr > 0) | (fg > 0) | (fb > 0);
             const vf pdf_bsdf = sc.brdf_sampling         ? pdf_brdf
                                 : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
                                                          : cos_s * kInvPi;
@@ -567,7 +624,9 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         // chosen with probability t) a power-cosine sample around the mirror direction; weight
         // f cos / pdf. Not after the last bounce; under NEE on, with nothing emissive but the
         // lights, the last bounce's ray could find nothing that counts and is not traced.
-        const vi specular = sc.brdf_sampling ? (u_lobe < spec_p) : vi{};
+        const vi specular_lobe = sc.brdf_sampling ? (u_lobe < spec_p) : vi{};
+        const vi specular = specular_lobe & ~is_ggx;  // Phong's power-cosine lobe
+        const vi ggx_specular = specular_lobe & is_ggx & surface_hit;
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
         const bool any_specular = _mm256_movemask_ps(__m256(specular)) != 0;
@@ -583,11 +642,38 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf b = axx * axy * a;
         const vf t1x = 1.0f + sign * axx * axx * a, t1y = sign * b, t1z = -sign * axx;
         const vf t2x = b, t2y = sign + axy * axy * a, t2z = -axy;
-        const vf nx = t1x * lxl + t2x * lyl + axx * lzl, ny = t1y * lxl + t2y * lyl + axy * lzl,
-                 nz = t1z * lxl + t2z * lyl + axz * lzl;
+        vf nx = t1x * lxl + t2x * lyl + axx * lzl, ny = t1y * lxl + t2y * lyl + axy * lzl,
+           nz = t1z * lxl + t2z * lyl + axz * lzl;
+        if (_mm256_movemask_ps(__m256(ggx_specular)) != 0) {
+            // GGX's specular lobe: a normal visible from wo (Heitz 2018; mist's
+            // sample_ggx_visible_normal), wo reflected about it, back to world space.
+            const vf vx0 = alpha * wo_x, vy0 = alpha * wo_y, vz0 = wo_z;
+            const vf vinv = 1.0f / vsqrt(vmax(vx0 * vx0 + vy0 * vy0 + vz0 * vz0, splat(1e-30f)));
+            const vf vhx = vx0 * vinv, vhy = vy0 * vinv, vhz = vz0 * vinv;
+            const vf len2 = vhx * vhx + vhy * vhy;
+            const vf tinv = 1.0f / vsqrt(vmax(len2, splat(1e-30f)));
+            const vf e1x = len2 > 0 ? -vhy * tinv : one, e1y = len2 > 0 ? vhx * tinv : zero;
+            // e2 = vh x e1 (e1.z = 0).
+            const vf e2x = -vhz * e1y, e2y = vhz * e1x, e2z = vhx * e1y - vhy * e1x;
+            const vf rr = vsqrt(u1);
+            const vf p1 = rr * cp;
+            const vf sw = 0.5f * (1.0f + vhz);
+            const vf p2 = (1.0f - sw) * vsqrt(vmax(zero, 1.0f - p1 * p1)) + sw * rr * sp;
+            const vf p3 = vsqrt(vmax(zero, 1.0f - p1 * p1 - p2 * p2));
+            const vf nhx = e1x * p1 + e2x * p2 + vhx * p3, nhy = e1y * p1 + e2y * p2 + vhy * p3,
+                     nhz = e2z * p2 + vhz * p3;
+            const vf hx0 = alpha * nhx, hy0 = alpha * nhy, hz0 = vmax(zero, nhz);
+            const vf hinv = 1.0f / vsqrt(vmax(hx0 * hx0 + hy0 * hy0 + hz0 * hz0, splat(1e-30f)));
+            const vf hx = hx0 * hinv, hy = hy0 * hinv, hz = hz0 * hinv;
+            const vf two_oh = 2.0f * (wo_x * hx + wo_y * hy + wo_z * hz);
+            const vf lx = two_oh * hx - wo_x, ly = two_oh * hy - wo_y, lz = two_oh * hz - wo_z;
+            nx = ggx_specular ? f1x * lx + f2x * ly + gx * lz : nx;
+            ny = ggx_specular ? f1y * lx + f2y * ly + gy * lz : ny;
+            nz = ggx_specular ? f1z * lx + f2z * ly + gz * lz : nz;
+        }
         const vf cos_n = nx * gx + ny * gy + nz * gz;
         vf fr, fg, fb, pdf_brdf;
-        phong(nx, ny, nz, cos_n, fr, fg, fb, pdf_brdf);
+        bsdf(nx, ny, nz, cos_n, fr, fg, fb, pdf_brdf);
         const vf pdf_dir = sc.brdf_sampling         ? pdf_brdf
                            : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
                                                     : cos_n * kInvPi;

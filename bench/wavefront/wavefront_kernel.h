@@ -10,8 +10,8 @@
 
 namespace mist_wavefront {
 
-/// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong
-/// (and Lambert) materials, point lights (the course's attenuation) and quad lights (sampled by
+/// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong,
+/// GGX and Lambert materials, point lights (the course's attenuation) and quad lights (sampled by
 /// area), picked uniformly, a pinhole camera, NEE off, on or MIS (balance, or power with beta 2),
 /// hemisphere, cosine or BSDF bounces, Russian roulette, nothing emissive but the quad lights.
 struct KernelScene {
@@ -35,6 +35,11 @@ struct KernelScene {
     const float* ks_b = nullptr;
     const float* shininess = nullptr;
     const float* specular_probability = nullptr;
+    /// Per material: 1 for mist's GGX (kd, ks = F0, specular_probability as Ggx::make's, and
+    /// alpha), 0 for Phong.
+    const int32_t* material_is_ggx = nullptr;
+    const int32_t* material_reflects = nullptr;  ///< mist's Material::reflects(): not black
+    const float* alpha = nullptr;
     float eye[3], cam_u[3], cam_v[3], cam_w[3];
     float tan_half_x = 1, tan_half_y = 1;
     int width = 1, height = 1;

@@ -60,8 +60,6 @@ std::string unsupported(const mist::Scene& scene, const mist::RenderSettings& s)
         if (l.type == LightType::Point && s.nee == NeeMode::Off)
             return "a point light with nexteventestimation off";
     }
-    for (const Material& m : scene.materials)
-        if (m.type == MaterialType::Ggx) return "a material is GGX";
     for (const MeshData& mesh : scene.meshes)
         if (!mesh.normals.empty()) return "a mesh has vertex normals";
     return {};
@@ -84,7 +82,8 @@ void sphere_hit_for_kernel(const void* user, uint32_t prim, const float origin[3
 struct KernelTables {
     std::vector<uint32_t> geom_offset, triangle_vertices, triangle_material;
     std::vector<int32_t> geom_kind;
-    std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, shininess, spec_p,
+    std::vector<int32_t> material_is_ggx, material_reflects;
+    std::vector<float> vx, vy, vz, kd_r, kd_g, kd_b, ks_r, ks_g, ks_b, shininess, spec_p, alpha,
         light_position, light_intensity, light_attenuation, quad_ab, quad_ac, quad_normal,
         quad_area, quad_error;
     wf::KernelScene scene;
@@ -109,17 +108,24 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
         vertices += uint32_t(mesh.positions.size());
     }
     // Materials: Lambert as Phong with ks = 0 (what Material::make_phong would have made it),
-    // black as kd = ks = 0.
+    // black as kd = ks = 0, GGX with its own parameters.
     for (const mist::Material& mat : scene.materials) {
         const bool phong = mat.type == mist::MaterialType::Phong;
+        const bool ggx = mat.type == mist::MaterialType::Ggx;
         const mist::Rgb kd = phong                                     ? mat.phong.kd
+                             : ggx                                     ? mat.ggx.kd
                              : mat.type == mist::MaterialType::Lambert ? mat.lambert.kd
                                                                        : mist::Rgb{};
-        const mist::Rgb ks = phong ? mat.phong.ks : mist::Rgb{};
+        const mist::Rgb ks = phong ? mat.phong.ks : ggx ? mat.ggx.ks : mist::Rgb{};
         t.kd_r.push_back(kd[0]), t.kd_g.push_back(kd[1]), t.kd_b.push_back(kd[2]);
         t.ks_r.push_back(ks[0]), t.ks_g.push_back(ks[1]), t.ks_b.push_back(ks[2]);
         t.shininess.push_back(phong ? mat.phong.shininess : 1.0f);
-        t.spec_p.push_back(phong ? mat.phong.specular_probability : 0.0f);
+        t.spec_p.push_back(phong ? mat.phong.specular_probability
+                           : ggx ? mat.ggx.specular_probability
+                                 : 0.0f);
+        t.material_is_ggx.push_back(ggx ? 1 : 0);
+        t.material_reflects.push_back(mat.reflects() ? 1 : 0);
+        t.alpha.push_back(ggx ? mat.ggx.alpha : 1.0f);
     }
     // Lights as mist orders them (quad lights first); the quad tables get one dummy entry when
     // there is no quad light, so that the kernel's clamped gathers stay in bounds.
@@ -161,6 +167,8 @@ void build_tables(const mist::Scene& scene, const mist::RenderSettings& s, Kerne
     k.kd_r = t.kd_r.data(), k.kd_g = t.kd_g.data(), k.kd_b = t.kd_b.data();
     k.ks_r = t.ks_r.data(), k.ks_g = t.ks_g.data(), k.ks_b = t.ks_b.data();
     k.shininess = t.shininess.data(), k.specular_probability = t.spec_p.data();
+    k.material_is_ggx = t.material_is_ggx.data(), k.alpha = t.alpha.data();
+    k.material_reflects = t.material_reflects.data();
     const mist::Camera& c = scene.camera;
     for (int i = 0; i < 3; ++i) {
         k.eye[i] = c.eye[i], k.cam_u[i] = c.u[i], k.cam_v[i] = c.v[i], k.cam_w[i] = c.w[i];
@@ -335,9 +343,10 @@ double normal_critical(double p) {
 }
 
 int usage() {
-    std::fprintf(stderr,
-                 "usage: mist_wavefront_probe SCENE.test [--spp N] [--threads N] [--repeats N] "
-                 "[--seed N] [--single-rays] [--min-seconds S]\n");
+    std::fprintf(
+        stderr,
+        "usage: mist_wavefront_probe SCENE.test [--spp N (>= 2)] [--threads N] [--repeats N] "
+        "[--seed N] [--single-rays] [--min-seconds S]\n");
     return 2;
 }
 
@@ -359,7 +368,8 @@ int main(int argc, char** argv) {
             return out >= min;
         };
         if (a == "--spp") {
-            if (!value(opt.spp)) return usage();
+            // At least 2: the image comparison needs each pixel's variance.
+            if (!value(opt.spp, 2)) return usage();
         } else if (a == "--threads") {
             if (!value(opt.threads)) return usage();
         } else if (a == "--repeats") {
