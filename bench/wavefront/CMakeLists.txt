@@ -1,7 +1,7 @@
 # The wavefront probe (see its README): mist's path tracer against an 8-wide prototype kernel on
 # the scenes that kernel can render, both against Embree alone. The kernel's file alone is
-# compiled for AVX2 and FMA; the probe checks the CPU before it calls it. A benchmark: nothing
-# here is run by make test except the check that it builds.
+# compiled for AVX2 and FMA; the probe checks the CPU before it calls it. A benchmark; make test
+# runs it only on small renders, for its image comparison and its refusals (test_probe.py).
 add_library(mist_wavefront_kernel OBJECT wavefront_kernel.cpp)
 target_include_directories(mist_wavefront_kernel PRIVATE ${PROJECT_SOURCE_DIR}
                            $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
