@@ -83,8 +83,10 @@ inline vu gather(const uint32_t* base, vu index) {
 }
 
 /// Chris Wellons' lowbias32 integer hash (bias 0.17): a counter-based random number per
-/// (sample, dimension), which vectorises where PCG's 64-bit state would not.
-inline uint32_t hash32(uint32_t x) {
+/// (sample, dimension), which vectorises where PCG's 64-bit state would not. For one lane
+/// (uint32_t) or eight (vu).
+template <class U>
+inline U hash32(U x) {
     x ^= x >> 16;
     x *= 0x7feb352du;
     x ^= x >> 15;
@@ -94,14 +96,6 @@ inline uint32_t hash32(uint32_t x) {
 }
 inline float to_unit(uint32_t x) {
     return float(x >> 8) * (1.0f / 16777216.0f);
-}
-inline vu hash32(vu x) {
-    x ^= x >> 16;
-    x *= 0x7feb352du;
-    x ^= x >> 15;
-    x *= 0x846ca68bu;
-    x ^= x >> 16;
-    return x;
 }
 inline vf to_unit(vu x) {
     return __builtin_convertvector(vi(x >> 8), vf) * (1.0f / 16777216.0f);
@@ -247,6 +241,16 @@ void record_rays(RayRecord* record, const float* ox, const float* oy, const floa
     }
 }
 
+/// Lane k of a packet as one ray.
+RTCRay lane_ray(const RTCRay8& r, int k) {
+    RTCRay one;
+    one.org_x = r.org_x[k], one.org_y = r.org_y[k], one.org_z = r.org_z[k];
+    one.dir_x = r.dir_x[k], one.dir_y = r.dir_y[k], one.dir_z = r.dir_z[k];
+    one.tnear = r.tnear[k], one.tfar = r.tfar[k], one.time = 0;
+    one.mask = 0xffffffffu, one.id = 0, one.flags = 0;
+    return one;
+}
+
 /// rtcIntersect8 of the valid lanes, or each of them with rtcIntersect1.
 void intersect(const KernelScene& sc, const int* valid, RTCIntersectContext& context,
                RTCRayHit8& rh) {
@@ -257,12 +261,7 @@ void intersect(const KernelScene& sc, const int* valid, RTCIntersectContext& con
     for (int k = 0; k < kLanes; ++k) {
         if (!valid[k]) continue;
         RTCRayHit one;
-        one.ray.org_x = rh.ray.org_x[k], one.ray.org_y = rh.ray.org_y[k];
-        one.ray.org_z = rh.ray.org_z[k];
-        one.ray.dir_x = rh.ray.dir_x[k], one.ray.dir_y = rh.ray.dir_y[k];
-        one.ray.dir_z = rh.ray.dir_z[k];
-        one.ray.tnear = rh.ray.tnear[k], one.ray.tfar = rh.ray.tfar[k], one.ray.time = 0;
-        one.ray.mask = 0xffffffffu, one.ray.id = 0, one.ray.flags = 0;
+        one.ray = lane_ray(rh.ray, k);
         one.hit.geomID = RTC_INVALID_GEOMETRY_ID;
         one.hit.instID[0] = RTC_INVALID_GEOMETRY_ID;
         rtcIntersect1(sc.rtc, &context, &one);
@@ -282,11 +281,7 @@ void occluded(const KernelScene& sc, const int* valid, RTCIntersectContext& cont
     }
     for (int k = 0; k < kLanes; ++k) {
         if (!valid[k]) continue;
-        RTCRay one;
-        one.org_x = rays.org_x[k], one.org_y = rays.org_y[k], one.org_z = rays.org_z[k];
-        one.dir_x = rays.dir_x[k], one.dir_y = rays.dir_y[k], one.dir_z = rays.dir_z[k];
-        one.tnear = rays.tnear[k], one.tfar = rays.tfar[k], one.time = 0;
-        one.mask = 0xffffffffu, one.id = 0, one.flags = 0;
+        RTCRay one = lane_ray(rays, k);
         rtcOccluded1(sc.rtc, &context, &one);
         rays.tfar[k] = one.tfar;
     }

@@ -20,6 +20,7 @@
 #include <string>
 #include <vector>
 
+#include "api/comparison.h"
 #include "api/scene_loader.h"
 #include "api/settings.h"
 #include "bench/wavefront/wavefront_kernel.h"
@@ -331,17 +332,6 @@ Agreement compare_images(const mist::Film& a, const std::vector<wf::PixelAccumul
     return out;
 }
 
-/// The two-sided standard normal quantile for probability p / 2 in each tail (bisection on
-/// erfc; the Bonferroni threshold of the agreement test).
-double normal_critical(double p) {
-    double lo = 0, hi = 40;
-    for (int i = 0; i < 200; ++i) {
-        const double mid = 0.5 * (lo + hi);
-        (std::erfc(mid / std::sqrt(2.0)) > p ? lo : hi) = mid;
-    }
-    return 0.5 * (lo + hi);
-}
-
 int usage() {
     std::fprintf(
         stderr,
@@ -463,7 +453,7 @@ int main(int argc, char** argv) {
     });
 
     const Agreement agree = compare_images(mist_film, wf_film);
-    const double critical = normal_critical(0.01 / std::max(agree.tests, 1));
+    const double critical = mist::normal_critical_value(0.01 / std::max(agree.tests, 1));
     auto mrays = [](const RunResult& r) { return 1e-6 * double(r.rays) / r.seconds; };
     std::printf("%s: %dx%d, %d spp, %d threads, fastest of %d alternated runs\n", opt.scene.c_str(),
                 scene->camera.width, scene->camera.height, opt.spp, threads, opt.repeats);
