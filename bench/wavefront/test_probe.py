@@ -6,9 +6,11 @@ rays, and the
 probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
 Times are printed by the probe but never checked: it is a benchmark."""
 import argparse
+import json
 import pathlib
 import subprocess
 import sys
+import tempfile
 
 HERE = pathlib.Path(__file__).resolve().parent
 ROOT = HERE.parent.parent
@@ -38,6 +40,17 @@ def main():
         print("skipped: " + r.stderr.strip())
         return SKIP
     expect(r.returncode == 0 and ": agree" in r.stdout, "packets: images agree", r)
+    with tempfile.TemporaryDirectory() as tmp:
+        out = pathlib.Path(tmp) / "r.json"
+        r = run(probe, SCENE, "--spp", 4, "--json", out, *quick)
+        ok = r.returncode == 0 and out.exists()
+        if ok:
+            doc = json.loads(out.read_text())
+            ok = (doc["images"]["agree"] and doc["spp"] == 4 and doc["threads"] == 2 and
+                  doc["mist"]["rays_per_path"] > 1 and doc["wavefront"]["samples"] == 256 * 256 * 4)
+        expect(ok, "--json writes the results", r)
+    r = run(probe, SCENE, "--spp", 4, "--json", "/nonexistent-dir/r.json", *quick)
+    expect(r.returncode == 2 and "cannot write" in r.stderr, "--json to a bad path is an error", r)
     r = run(probe, AREA_MIS, "--spp", 4, "--seed", 3, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout, "quad light, MIS: images agree", r)
     r = run(probe, PHONG_MIS, "--spp", 4, *quick)

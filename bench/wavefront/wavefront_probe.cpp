@@ -17,6 +17,7 @@
 #include <cstdio>
 #include <cstring>
 #include <exception>
+#include <fstream>
 #include <string>
 #include <vector>
 
@@ -28,6 +29,8 @@
 #include "renderer/render.h"
 #include "renderer/scene/raw_throughput.h"
 #include "renderer/util/fp_env.h"
+
+#include <nlohmann/json.hpp>
 
 namespace {
 
@@ -42,6 +45,7 @@ struct Options {
     uint64_t seed = 0;
     bool single_rays = false;
     double min_seconds = 1.0;  ///< of each replay and of the raw figure
+    std::string json;          ///< where to write the results as JSON, if anywhere
 };
 
 /// Why the 8-wide kernel cannot render `scene` with `s` the way mist does, or empty.
@@ -336,7 +340,7 @@ int usage() {
     std::fprintf(
         stderr,
         "usage: mist_wavefront_probe SCENE.test [--spp N (>= 2)] [--threads N] [--repeats N] "
-        "[--seed N] [--single-rays] [--min-seconds S]\n");
+        "[--seed N] [--single-rays] [--min-seconds S] [--json FILE]\n");
     return 2;
 }
 
@@ -376,6 +380,9 @@ int main(int argc, char** argv) {
                 return usage();
             }
             if (!(opt.min_seconds >= 0 && opt.min_seconds <= 1e4)) return usage();
+        } else if (a == "--json") {
+            if (i + 1 >= argc) return usage();
+            opt.json = argv[++i];
         } else if (a == "--single-rays") {
             opt.single_rays = true;
         } else if (opt.scene.empty() && !a.empty() && a[0] != '-') {
@@ -477,5 +484,43 @@ int main(int argc, char** argv) {
         "images: max |Z| %.2f over %d tests (tiles and whole image, per channel; critical %.2f at "
         "1%%): %s\n",
         agree.max_abs_z, agree.tests, critical, agree.max_abs_z <= critical ? "agree" : "DIFFER");
-    return agree.max_abs_z <= critical ? 0 : 1;
+    const bool agrees = agree.max_abs_z <= critical;
+    if (!opt.json.empty()) {
+        auto kernel = [&](const RunResult& r, const mist::RayReplayResult& replay) {
+            return nlohmann::json{{"seconds", r.seconds},
+                                  {"rays", r.rays},
+                                  {"samples", r.samples},
+                                  {"rays_per_path", double(r.rays) / double(r.samples)},
+                                  {"mrays_per_second", mrays(r)},
+                                  {"replay_mrays_per_second", replay.mrays_per_second()},
+                                  {"replay_ratio", mrays(r) / replay.mrays_per_second()},
+                                  {"raw_ratio", mrays(r) / raw_mrays}};
+        };
+        const nlohmann::json out{
+            {"scene", opt.scene},
+            {"width", scene->camera.width},
+            {"height", scene->camera.height},
+            {"spp", opt.spp},
+            {"threads", threads},
+            {"repeats", opt.repeats},
+            {"seed", opt.seed},
+            {"single_rays", opt.single_rays},
+            {"mist", kernel(best_mist, replay_mist)},
+            {"wavefront", kernel(best_wf, replay_wf)},
+            {"speedup", best_mist.seconds / best_wf.seconds},
+            {"raw_embree_mrays_per_second", raw_mrays},
+            {"interleaved_replay_mrays_per_second", replay_interleaved.mrays_per_second()},
+            {"images",
+             {{"max_abs_z", agree.max_abs_z},
+              {"tests", agree.tests},
+              {"critical", critical},
+              {"agree", agrees}}}};
+        std::ofstream f(opt.json);
+        f << out.dump(2) << "\n";
+        if (!f) {
+            std::fprintf(stderr, "%s: cannot write\n", opt.json.c_str());
+            return 2;
+        }
+    }
+    return agrees ? 0 : 1;
 }
