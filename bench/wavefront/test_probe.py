@@ -34,7 +34,11 @@ def main():
         if not cond:
             failures.append(f"{what}: rc {result.returncode}\n{result.stdout}{result.stderr}")
 
-    quick = ("--repeats", 1, "--min-seconds", 0.01, "--threads", 2)
+    # alpha 1e-4 family-wise: the images are deterministic per seed on one machine, but another
+    # CPU (another Embree ISA, other rounding) draws other noise, and nine comparisons at 1 %
+    # each would fail one run in eleven there by chance. The errors planted by hand to check
+    # the comparison (README) gave |Z| 5.5 and more, above these critical values (4.9-5.3).
+    quick = ("--repeats", 1, "--min-seconds", 0.01, "--threads", 2, "--alpha", 1e-4)
     r = run(probe, SCENE, "--spp", 4, *quick)
     if r.returncode == 3:
         print("skipped: " + r.stderr.strip())
@@ -72,7 +76,8 @@ def main():
                f"{scene} refused", r)
     r = run(probe, ROOT / "no-such-scene.test")
     expect(r.returncode == 2 and "no-such-scene.test" in r.stderr, "missing file refused", r)
-    for bad in (["--spp", "x"], ["--spp", "1"], ["--spp", "4x"], ["--min-seconds", "-1"], ["--what"]):
+    for bad in (["--spp", "x"], ["--spp", "1"], ["--spp", "4x"], ["--min-seconds", "-1"],
+                ["--alpha", "0"], ["--alpha", "1"], ["--what"]):
         r = run(probe, SCENE, *bad)
         expect(r.returncode == 2 and "usage:" in r.stderr, f"bad arguments {bad} refused", r)
     r = run(probe)

@@ -45,6 +45,7 @@ struct Options {
     uint64_t seed = 0;
     bool single_rays = false;
     double min_seconds = 1.0;  ///< of each replay and of the raw figure
+    double alpha = 0.01;       ///< family-wise false-alarm rate of the image comparison
     std::string json;          ///< where to write the results as JSON, if anywhere
 };
 
@@ -340,7 +341,7 @@ int usage() {
     std::fprintf(
         stderr,
         "usage: mist_wavefront_probe SCENE.test [--spp N (>= 2)] [--threads N] [--repeats N] "
-        "[--seed N] [--single-rays] [--min-seconds S] [--json FILE]\n");
+        "[--seed N] [--single-rays] [--min-seconds S] [--alpha A] [--json FILE]\n");
     return 2;
 }
 
@@ -380,6 +381,14 @@ int main(int argc, char** argv) {
                 return usage();
             }
             if (!(opt.min_seconds >= 0 && opt.min_seconds <= 1e4)) return usage();
+        } else if (a == "--alpha") {
+            if (i + 1 >= argc) return usage();
+            try {
+                opt.alpha = std::stod(argv[++i]);
+            } catch (const std::exception&) {
+                return usage();
+            }
+            if (!(opt.alpha > 0 && opt.alpha < 1)) return usage();
         } else if (a == "--json") {
             if (i + 1 >= argc) return usage();
             opt.json = argv[++i];
@@ -460,7 +469,7 @@ int main(int argc, char** argv) {
     });
 
     const Agreement agree = compare_images(mist_film, wf_film);
-    const double critical = mist::normal_critical_value(0.01 / std::max(agree.tests, 1));
+    const double critical = mist::normal_critical_value(opt.alpha / std::max(agree.tests, 1));
     auto mrays = [](const RunResult& r) { return 1e-6 * double(r.rays) / r.seconds; };
     std::printf("%s: %dx%d, %d spp, %d threads, fastest of %d alternated runs\n", opt.scene.c_str(),
                 scene->camera.width, scene->camera.height, opt.spp, threads, opt.repeats);
@@ -482,8 +491,9 @@ int main(int argc, char** argv) {
         replay_interleaved.mrays_per_second() / replay_mist.mrays_per_second());
     std::printf(
         "images: max |Z| %.2f over %d tests (tiles and whole image, per channel; critical %.2f at "
-        "1%%): %s\n",
-        agree.max_abs_z, agree.tests, critical, agree.max_abs_z <= critical ? "agree" : "DIFFER");
+        "alpha %g): %s\n",
+        agree.max_abs_z, agree.tests, critical, opt.alpha,
+        agree.max_abs_z <= critical ? "agree" : "DIFFER");
     const bool agrees = agree.max_abs_z <= critical;
     if (!opt.json.empty()) {
         auto kernel = [&](const RunResult& r, const mist::RayReplayResult& replay) {
@@ -514,6 +524,7 @@ int main(int argc, char** argv) {
              {{"max_abs_z", agree.max_abs_z},
               {"tests", agree.tests},
               {"critical", critical},
+              {"alpha", opt.alpha},
               {"agree", agrees}}}};
         std::ofstream f(opt.json);
         f << out.dump(2) << "\n";
