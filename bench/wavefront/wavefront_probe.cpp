@@ -362,6 +362,17 @@ int main(int argc, char** argv) {
             }
             return out >= min;
         };
+        // The next argument as a real number, whole (no trailing characters).
+        auto real = [&](double& out) {
+            if (i + 1 >= argc) return false;
+            try {
+                size_t used = 0;
+                out = std::stod(argv[++i], &used);
+                return argv[i][used] == '\0';
+            } catch (const std::exception&) {
+                return false;
+            }
+        };
         if (a == "--spp") {
             // At least 2: the image comparison needs each pixel's variance.
             if (!value(opt.spp, 2)) return usage();
@@ -374,21 +385,10 @@ int main(int argc, char** argv) {
             if (!value(seed, 0)) return usage();
             opt.seed = uint64_t(seed);
         } else if (a == "--min-seconds") {
-            if (i + 1 >= argc) return usage();
-            try {
-                opt.min_seconds = std::stod(argv[++i]);
-            } catch (const std::exception&) {
+            if (!real(opt.min_seconds) || !(opt.min_seconds >= 0 && opt.min_seconds <= 1e4))
                 return usage();
-            }
-            if (!(opt.min_seconds >= 0 && opt.min_seconds <= 1e4)) return usage();
         } else if (a == "--alpha") {
-            if (i + 1 >= argc) return usage();
-            try {
-                opt.alpha = std::stod(argv[++i]);
-            } catch (const std::exception&) {
-                return usage();
-            }
-            if (!(opt.alpha > 0 && opt.alpha < 1)) return usage();
+            if (!real(opt.alpha) || !(opt.alpha > 0 && opt.alpha < 1)) return usage();
         } else if (a == "--json") {
             if (i + 1 >= argc) return usage();
             opt.json = argv[++i];
