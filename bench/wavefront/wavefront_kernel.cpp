@@ -402,8 +402,9 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf beta_r = ldf(s.beta_r), beta_g = ldf(s.beta_g), beta_b = ldf(s.beta_b);
         const float pmf = 1.0f / float(sc.light_count);
 
-        // Emission of a quad light that this ray hit: counted at the camera, weighted against
-        // light sampling under MIS, 0 under NEE on. The light's surface reflects nothing.
+        // Emission of a quad light that this ray hit: counted at the camera and under NEE off,
+        // weighted against light sampling under MIS, 0 under NEE on. The light's surface
+        // reflects nothing.
         {
             const vu light = light_hit ? prim >> 1 : zero_u;
             const vu k3 = light * 3u;
