@@ -441,7 +441,8 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
 void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
     // Stage checkpoints: an interrupted comparison goes on from its completed passes. A job that
     // ends in any other way (done, canceled, failed) will not go on: its checkpoints go with it.
-    const std::filesystem::path checkpoint_dir = job_dir(job.id) / "checkpoints";
+    const std::filesystem::path dir = job_dir(job.id);
+    const std::filesystem::path checkpoint_dir = dir / "checkpoints";
     const auto drop_checkpoints = [&] {
         std::error_code ec;
         std::filesystem::remove_all(checkpoint_dir, ec);
@@ -460,7 +461,6 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         }
         creq.threads = m_config.render_threads > 0 ? m_config.render_threads
                                                    : tbb::this_task_arena::max_concurrency();
-        const std::filesystem::path dir = job_dir(job.id);
         creq.checkpoint_dir = checkpoint_dir;
 
         const std::vector<int64_t> units = comparison_stage_units(req);

@@ -226,21 +226,6 @@ void finish_sample(PixelAccumulator* film, const Lanes& s, int k, TileResult& ou
     }
 }
 
-void record_rays(RayRecord* record, const float* ox, const float* oy, const float* oz,
-                 const float* dx, const float* dy, const float* dz, const float* tfar,
-                 const int* valid, const int* kind) {
-    if (!record) return;
-    for (int k = 0; k < kLanes; ++k) {
-        if (!valid[k] || record->size == record->capacity) continue;
-        RTCRay& r = record->rays[record->size];
-        r.org_x = ox[k], r.org_y = oy[k], r.org_z = oz[k];
-        r.dir_x = dx[k], r.dir_y = dy[k], r.dir_z = dz[k];
-        r.tnear = 0, r.tfar = tfar[k], r.time = 0;
-        r.mask = 0xffffffffu, r.id = 0, r.flags = 0;
-        record->kinds[record->size++] = uint8_t(kind[k]);
-    }
-}
-
 /// Lane k of a packet as one ray.
 RTCRay lane_ray(const RTCRay8& r, int k) {
     RTCRay one;
@@ -249,6 +234,16 @@ RTCRay lane_ray(const RTCRay8& r, int k) {
     one.tnear = r.tnear[k], one.tfar = r.tfar[k], one.time = 0;
     one.mask = 0xffffffffu, one.id = 0, one.flags = 0;
     return one;
+}
+
+/// The valid lanes of `rays`, before they are traced, appended to `record` until it is full.
+void record_rays(RayRecord* record, const RTCRay8& rays, const int* valid, const int* kind) {
+    if (!record) return;
+    for (int k = 0; k < kLanes; ++k) {
+        if (!valid[k] || record->size == record->capacity) continue;
+        record->rays[record->size] = lane_ray(rays, k);
+        record->kinds[record->size++] = uint8_t(kind[k]);
+    }
 }
 
 /// rtcIntersect8 of the valid lanes, or each of them with rtcIntersect1.
@@ -309,7 +304,6 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
     alignas(32) RTCRay8 shadow;
     alignas(32) int valid[kLanes], shadow_valid[kLanes], kind[kLanes];
     alignas(32) float contrib_r[kLanes], contrib_g[kLanes], contrib_b[kLanes];
-    alignas(32) float tfar[kLanes];
     const int shadow_kind[kLanes] = {kRecordedShadow, kRecordedShadow, kRecordedShadow,
                                      kRecordedShadow, kRecordedShadow, kRecordedShadow,
                                      kRecordedShadow, kRecordedShadow};
@@ -340,9 +334,8 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
             rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
             rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
-            tfar[k] = kInfinity;
         }
-        record_rays(record, s.ox, s.oy, s.oz, s.dx, s.dy, s.dz, tfar, valid, kind);
+        record_rays(record, rh.ray, valid, kind);
         intersect(sc, valid, context, rh);
         out.rays += uint64_t(active);
 
@@ -709,8 +702,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         int shadows = 0;
         for (int k = 0; k < kLanes; ++k) shadows += shadow_valid[k] != 0;
         if (shadows > 0) {
-            record_rays(record, shadow.org_x, shadow.org_y, shadow.org_z, shadow.dir_x,
-                        shadow.dir_y, shadow.dir_z, shadow.tfar, shadow_valid, shadow_kind);
+            record_rays(record, shadow, shadow_valid, shadow_kind);
             occluded(sc, shadow_valid, context, shadow);
             out.rays += uint64_t(shadows);
             const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
