@@ -64,9 +64,24 @@ find_package(spdlog REQUIRED)
 
 # ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
 file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
+# The wavefront kernel is AVX2 and FMA code: that one file is compiled for them, on x86-64
+# compilers that take the flags; wavefront_render.cpp checks the CPU before it calls it.
+include(CheckCXXCompilerFlag)
+check_cxx_compiler_flag("-mavx2 -mfma" MIST_COMPILER_HAS_AVX2)
+set(MIST_WAVEFRONT_KERNEL ${PROJECT_SOURCE_DIR}/renderer/wavefront/wavefront_kernel.cpp)
+if(MIST_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+  set(MIST_HAS_WAVEFRONT_KERNEL ON)
+  set_source_files_properties(${MIST_WAVEFRONT_KERNEL} PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
+else()
+  set(MIST_HAS_WAVEFRONT_KERNEL OFF)
+  list(REMOVE_ITEM MIST_RENDERER_SOURCES ${MIST_WAVEFRONT_KERNEL})
+endif()
 add_library(mist_renderer STATIC ${MIST_RENDERER_SOURCES})
 target_include_directories(mist_renderer PUBLIC ${PROJECT_SOURCE_DIR})
 target_link_libraries(mist_renderer PUBLIC embree TBB::tbb PkgConfig::OIIO Threads::Threads)
+if(MIST_HAS_WAVEFRONT_KERNEL)
+  target_compile_definitions(mist_renderer PRIVATE MIST_HAS_WAVEFRONT_KERNEL=1)
+endif()
 
 # ---- api: scene and settings formats, validation (shared by CLI and server). ----
 file(GLOB_RECURSE MIST_API_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/*.cpp)
@@ -96,10 +111,8 @@ if(MIST_BUILD_BENCHMARKS)
   add_subdirectory(bench/micro)
   if(NOT MIST_SANITIZE AND NOT MIST_SANITIZE_THREAD AND NOT MIST_BUILD_FUZZERS)
     add_subdirectory(bench/embree-pathtracer)
-    # The wavefront probe's kernel is AVX2 code (x86-64 only; the probe checks the CPU at run time).
-    include(CheckCXXCompilerFlag)
-    check_cxx_compiler_flag("-mavx2 -mfma" MIST_COMPILER_HAS_AVX2)
-    if(MIST_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
+    # The wavefront probe compares the wavefront kernel with mist's own (x86-64 with AVX2 only).
+    if(MIST_HAS_WAVEFRONT_KERNEL)
       add_subdirectory(bench/wavefront)
     endif()
   endif()

@@ -48,6 +48,12 @@ const std::vector<Strategy>& presets() {
                     {"nee", "mis"},
                     {"mis_heuristic", "power"},
                     {"mis_power", "2"}});
+        // `mis` with the wavefront kernel (where the scene and the CPU allow it; else `mis`).
+        add("mis-wavefront", {{"importance_sampling", "brdf"},
+                              {"nee", "mis"},
+                              {"mis_heuristic", "power"},
+                              {"mis_power", "2"},
+                              {"kernel", "wavefront"}});
         return s;
     }();
     return list;

@@ -48,7 +48,8 @@ struct Strategy {
     std::vector<SettingAssignment> overrides;
 };
 
-/// The presets, in the order of the issue: uniform, cosine, brdf, nee, mis-balance, mis.
+/// The presets, in the order of the issue: uniform, cosine, brdf, nee, mis-balance, mis; then
+/// mis-wavefront (mis with kernel=wavefront).
 const std::vector<std::string>& strategy_preset_names();
 /// The preset called `name`, or nullopt.
 std::optional<Strategy> strategy_preset(std::string_view name);

@@ -1,12 +1,29 @@
 #include "api/render_stats.h"
 
 #include <algorithm>
+#include <string>
+
+#include "renderer/wavefront/wavefront_render.h"
 
 namespace mist {
 
-nlohmann::json render_stats_json(const RenderResult& r, const Film& film) {
+nlohmann::json render_stats_json(const RenderResult& r, const Film& film, const Scene& scene,
+                                 const RenderSettings& settings) {
     const double secs = std::max(r.seconds, 1e-9);
     const InvalidSampleRecord& first = r.stats.first_invalid;
+    // The path tracer's kernel (null for the other integrators), decided per render by the
+    // settings, the scene and the CPU, so it is reported even for a render canceled at once.
+    nlohmann::json kernel = nullptr, fallback = nullptr;
+    if (settings.integrator == IntegratorKind::PathTracer) {
+        kernel = settings.kernel == KernelChoice::General ? "general" : "specialized";
+        if (settings.kernel == KernelChoice::Wavefront) {
+            const std::string why = wavefront_fallback_reason(scene, settings);
+            if (why.empty())
+                kernel = "wavefront";
+            else
+                fallback = why;
+        }
+    }
     return {
         {"spp", r.spp_done},
         {"seconds", r.seconds},
@@ -25,6 +42,8 @@ nlohmann::json render_stats_json(const RenderResult& r, const Film& film) {
                        : nlohmann::json{{"x", first.x}, {"y", first.y}, {"sample", first.sample}}},
         {"width", film.width()},
         {"height", film.height()},
+        {"kernel", kernel},
+        {"kernel_fallback", fallback},
     };
 }
 

@@ -36,7 +36,8 @@ constexpr EnumName<SamplerKind> kSamplers[] = {{"centered", SamplerKind::Centere
                                                {"independent", SamplerKind::Independent},
                                                {"sobol", SamplerKind::Sobol}};
 constexpr EnumName<KernelChoice> kKernels[] = {{"specialized", KernelChoice::Specialized},
-                                               {"general", KernelChoice::General}};
+                                               {"general", KernelChoice::General},
+                                               {"wavefront", KernelChoice::Wavefront}};
 constexpr EnumName<LightSelection> kLightSelections[] = {{"uniform", LightSelection::Uniform},
                                                          {"power", LightSelection::Power}};
 constexpr EnumName<QuadLightSampling> kQuadLightSamplings[] = {

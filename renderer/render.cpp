@@ -12,6 +12,7 @@
 #include "renderer/integrators/path_tracer.h"
 #include "renderer/integrators/raytracer.h"
 #include "renderer/util/fp_env.h"
+#include "renderer/wavefront/wavefront_render.h"
 
 namespace mist {
 namespace {
@@ -181,9 +182,20 @@ PassStats run_pass(const TileArgs& a) {
             return render_tiles<direct_li>(a.scene, a.settings, a.film, a.first_sample,
                                            a.sample_count, a.control, a.active, a.logs);
         case IntegratorKind::PathTracer:
-            if (a.settings.kernel == KernelChoice::Specialized) return render_path_specialized(a);
-            return render_tiles<path_tracer_li>(a.scene, a.settings, a.film, a.first_sample,
-                                                a.sample_count, a.control, a.active, a.logs);
+            switch (a.settings.kernel) {
+                case KernelChoice::Wavefront:
+                    if (wavefront_fallback_reason(a.scene, a.settings).empty())
+                        return render_pass_wavefront(a.scene, a.settings, a.film, a.first_sample,
+                                                     a.sample_count, a.control, a.active, a.logs);
+                    return render_path_specialized(a);
+                case KernelChoice::Specialized:
+                    return render_path_specialized(a);
+                case KernelChoice::General:
+                    return render_tiles<path_tracer_li>(a.scene, a.settings, a.film, a.first_sample,
+                                                        a.sample_count, a.control, a.active,
+                                                        a.logs);
+            }
+            break;
     }
     return {};
 }

@@ -33,6 +33,7 @@ struct PassStats {
     InvalidSampleCounts invalid;
     InvalidSampleRecord first_invalid;
     bool canceled = false;
+    bool wavefront = false;  ///< the pass ran the wavefront kernel (settings kernel=wavefront)
 
     /// Adds `o`; `width` orders the first-invalid records deterministically.
     void add(const PassStats& o, int width) {
@@ -40,6 +41,7 @@ struct PassStats {
         if (!o.first_invalid.empty() && o.first_invalid.before(first_invalid, width))
             first_invalid = o.first_invalid;
         canceled = canceled || o.canceled;
+        wavefront = wavefront || o.wavefront;
     }
 };
 

@@ -22,8 +22,11 @@ enum class LightSelection : uint8_t { Uniform, Power };
 
 /// Which path-tracer kernel runs: one compiled for the scene's features and the settings
 /// (renderer/render.cpp), or the general one that decides everything per vertex
-/// at run time. The two give the same image; `general` exists to measure the difference.
-enum class KernelChoice : uint8_t { Specialized, General };
+/// at run time (the two give the same image; `general` exists to measure the difference), or
+/// the wavefront kernel (renderer/wavefront/): 8 paths at a time per thread in AVX2, their rays
+/// as packets, with its own random numbers, so its image agrees with theirs within noise only.
+/// Where the wavefront kernel cannot run (wavefront_fallback_reason()), the specialised one does.
+enum class KernelChoice : uint8_t { Specialized, General, Wavefront };
 
 /// Hard cap on path length when max_depth = -1 and Russian roulette is off.
 inline constexpr int kMaxPathBounces = 1024;

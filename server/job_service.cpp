@@ -404,7 +404,7 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
 
         std::error_code ec;
         if (live->user_canceled) {
-            job.stats = render_stats_json(result, film);
+            job.stats = render_stats_json(result, film, *scene, req.settings);
             std::filesystem::remove(checkpoint, ec);
             return finish(job, JobStatus::Canceled, "canceled", "canceled while running");
         }
@@ -417,7 +417,7 @@ void JobService::run_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
             return;
         }
         std::filesystem::remove(checkpoint, ec);
-        job.stats = render_stats_json(result, film);
+        job.stats = render_stats_json(result, film, *scene, req.settings);
         // Adaptive sampling (target_error) may stop every pixel before budget.spp: done.
         if (result.spp_done < budget.spp && !result.converged) {
             return finish(job, JobStatus::Failed, "time_limit",

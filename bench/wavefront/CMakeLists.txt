@@ -1,12 +1,8 @@
-# The wavefront probe (see its README): mist's path tracer against an 8-wide prototype kernel on
-# the scenes that kernel can render, both against Embree alone. The kernel's file alone is
-# compiled for AVX2 and FMA; the probe checks the CPU before it calls it. A benchmark; make test
-# runs it only on small renders, for its image comparison and its refusals (test_probe.py).
-add_library(mist_wavefront_kernel OBJECT wavefront_kernel.cpp)
-target_include_directories(mist_wavefront_kernel PRIVATE ${PROJECT_SOURCE_DIR}
-                           $<TARGET_PROPERTY:embree,INTERFACE_INCLUDE_DIRECTORIES>)
-target_compile_options(mist_wavefront_kernel PRIVATE -O3 -mavx2 -mfma)
-add_executable(mist_wavefront_probe wavefront_probe.cpp $<TARGET_OBJECTS:mist_wavefront_kernel>)
+# The wavefront probe (see its README): mist's specialised path tracer against the wavefront
+# kernel (renderer/wavefront/) on the scenes that kernel can render, both against Embree alone.
+# A benchmark; make test runs it only on small renders, for its image comparison and its
+# refusals (test_probe.py).
+add_executable(mist_wavefront_probe wavefront_probe.cpp)
 target_link_libraries(mist_wavefront_probe PRIVATE mist_api)
 set_target_properties(mist_wavefront_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 

@@ -69,7 +69,7 @@ def main():
     expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
            "single rays: images agree", r)
 
-    for scene, why in (("whitted_table.test", "integrator is not pathtracer"),
+    for scene, why in (("whitted_table.test", "the integrator is not pathtracer"),
                        ("meshes.json", "a mesh has vertex normals")):
         r = run(probe, ROOT / "scenes" / scene, "--spp", 2)
         expect(r.returncode == 2 and f"cannot render it: {why}" in r.stderr,

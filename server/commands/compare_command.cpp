@@ -79,7 +79,7 @@ void add_compare_command(CLI::App& app, int& exit_code) {
     cmd->add_option("scene", opt->input.scene, "Scene file (.test or .json)")->required();
     cmd->add_option("--strategies", opt->strategies,
                     "Comma-separated presets: uniform, cosine, brdf, nee, "
-                    "mis-balance, mis");
+                    "mis-balance, mis, mis-wavefront");
     auto* spp = cmd->add_option("--spp", opt->spp, "Equal samples per pixel for every strategy")
                     ->check(CLI::Range(1, 1 << 24));
     auto* seconds =

@@ -16,6 +16,7 @@
 #include "api/settings.h"
 #include "renderer/film/image_io.h"
 #include "renderer/progressive.h"
+#include "renderer/wavefront/wavefront_render.h"
 #include "server/commands/commands.h"
 #include "server/commands/scene_input.h"
 
@@ -57,6 +58,12 @@ int run_render(const RenderOptions& opt) {
     }
     const double load_seconds = std::chrono::duration<double>(Clock::now() - t_load).count();
 
+    if (settings.kernel == KernelChoice::Wavefront &&
+        settings.integrator == IntegratorKind::PathTracer) {
+        if (const std::string why = wavefront_fallback_reason(*scene, settings); !why.empty())
+            std::fprintf(stderr, "mist: kernel=wavefront: the specialised kernel renders: %s\n",
+                         why.c_str());
+    }
     Film film(scene->camera.width, scene->camera.height, settings.technique_aovs);
     const bool tty = isatty(STDERR_FILENO);
     RenderBudget budget{uint32_t(settings.spp), opt.seconds};
@@ -86,7 +93,7 @@ int run_render(const RenderOptions& opt) {
         invalid ? (", " + std::to_string(invalid) + " invalid samples dropped").c_str() : "");
     if (!opt.stats.empty()) {
         std::ofstream f(opt.stats);
-        nlohmann::json stats = render_stats_json(result, film);
+        nlohmann::json stats = render_stats_json(result, film, *scene, settings);
         if (stats["first_invalid_sample"].is_object())
             stats["first_invalid_sample"]["seed"] = settings.seed;
         stats["threads"] = threads;

@@ -184,7 +184,11 @@ TEST(ComparisonStrategies, PresetsOverrideTheSamplingSettings) {
     EXPECT_EQ(settings("mis").nee, NeeMode::Mis);
     EXPECT_EQ(settings("mis").mis_heuristic, MisHeuristic::Power);
     EXPECT_EQ(settings("mis").mis_power, 2.0f);
-    EXPECT_EQ(strategy_preset_names().size(), 6u);
+    EXPECT_EQ(settings("mis-wavefront").nee, NeeMode::Mis);
+    EXPECT_EQ(settings("mis-wavefront").mis_power, 2.0f);
+    EXPECT_EQ(settings("mis-wavefront").kernel, KernelChoice::Wavefront);
+    EXPECT_EQ(settings("mis").kernel, KernelChoice::Specialized);
+    EXPECT_EQ(strategy_preset_names().size(), 7u);
     EXPECT_FALSE(strategy_preset("bogus"));
 }
 

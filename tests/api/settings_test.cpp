@@ -169,9 +169,10 @@ const std::vector<KeyCase>& key_cases() {
         {"kernel",
          SettingKind::Choice,
          {{"general", [](S s) { return s.kernel == KernelChoice::General; }},
-          {"specialized", [](S s) { return s.kernel == KernelChoice::Specialized; }}},
+          {"specialized", [](S s) { return s.kernel == KernelChoice::Specialized; }},
+          {"wavefront", [](S s) { return s.kernel == KernelChoice::Wavefront; }}},
          {"fast"},
-         "kernel: expected one of specialized, general; got '"},
+         "kernel: expected one of specialized, general, wavefront; got '"},
     };
     return cases;
 }

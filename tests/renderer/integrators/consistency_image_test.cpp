@@ -42,6 +42,10 @@
 //    a path of throughput 1e-9 into a sample of weight 1e9 with probability 1e-9.
 // cornellNEE.test is cornellSimple.test plus `nexteventestimation on`, which the combinations
 // override, so only its own settings are rendered for it.
+//
+// The wavefront kernel (kernel=wavefront, renderer/wavefront/) is tested the same way, against
+// the same reference, under its own random numbers: nine of the combinations again with
+// kernel=wavefront, under the same exclusions, with a check that it did run (not fall back).
 #include <gtest/gtest.h>
 #include <tbb/task_arena.h>
 
@@ -54,6 +58,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/image_compare.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/test_paths.h"
@@ -185,7 +190,32 @@ std::vector<Combination> every_combination(const test::LoadedScene& s) {
             v.push_back(
                 {{{"importance_sampling", "brdf"}, {"nee", nee}, {"quad_light_sampling", rule}},
                  {}});
+    // The wavefront kernel: importance_sampling and nee first, as above, so that each scene's
+    // exclusions apply to it alike.
+    const Settings wavefront[] = {
+        {{"importance_sampling", "brdf"}, {"nee", "mis"}},
+        {{"importance_sampling", "brdf"}, {"nee", "on"}},
+        {{"importance_sampling", "cosine"}, {"nee", "mis"}},
+        {{"importance_sampling", "cosine"}, {"nee", "on"}},
+        {{"importance_sampling", "hemisphere"}, {"nee", "off"}},
+        {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"mis_heuristic", "balance"}},
+        {{"importance_sampling", "brdf"},
+         {"nee", "mis"},
+         {"russian_roulette", s.settings.russian_roulette ? "off" : "on"}},
+        {{"importance_sampling", "brdf"}, {"nee", "mis"}, {"quad_light_sampling", "solid_angle"}},
+        {{"importance_sampling", "brdf"}, {"nee", "on"}, {"quad_light_sampling", "area"}},
+    };
+    for (Settings w : wavefront) {
+        w.push_back({"kernel", "wavefront"});
+        v.push_back({w, {}});
+    }
     return v;
+}
+
+bool asks_for_wavefront(const Settings& s) {
+    for (const auto& [k, v] : s)
+        if (k == "kernel" && v == "wavefront") return true;
+    return false;
 }
 
 /// Loads `file` at `width` pixels, renders the reference and every combination, tests each.
@@ -225,6 +255,14 @@ void run_scene(
     const std::vector<Combination> combos = combinations(base);
     uint64_t seed = 1000;
     for (const Combination& c : combos) {
+        if (asks_for_wavefront(c.settings)) {
+            if (!wavefront_available()) continue;  // this build or CPU has none
+            test::LoadedScene s = base;
+            test::RenderOverrides o;
+            o.settings = c.settings;
+            test::apply_overrides(s, o);
+            EXPECT_EQ(wavefront_fallback_reason(*scene, s.settings), "") << file;
+        }
         const auto t0 = std::chrono::steady_clock::now();
         const Film film = render_with(*scene, base, spp, seed++, c.settings);
         const Outcome r = compare(film, ref_film, pixel_mask(*scene, base.desc, c.exclude),
@@ -292,9 +330,18 @@ TEST(ConsistencyImage, CornellMisEveryStrategy) {
 TEST(ConsistencyImage, GgxEveryStrategy) {
     run_scene("hw4/ggx.test", 48, 4096, 4096, [](const test::LoadedScene& s) {
         std::vector<Combination> v = every_combination(s);
-        for (Combination& c : v)
+        for (Combination& c : v) {
             if (c.settings[0].second != "brdf" || c.settings[1].second == "off")
                 c.exclude.min_ggx_roughness = 0.1f;
+            // Whole image only: NEE alone with cosine or hemisphere bounces, whose block
+            // estimates on the remaining glossy spheres are heavy-tailed, as on cornellMIS.
+            // Measured (cosine, nee=on, 48 px, 4096 spp, seeds 7000-7009, the mask above,
+            // a brdf + MIS reference of 16384 spp): max block |Z| 2.5-5.6 with the specialised
+            // kernel, 2 of 10 seeds above z_crit 4.59, and 2.4-4.3 with the wavefront kernel;
+            // every worst block low.
+            if (c.settings[0].second != "brdf" && c.settings[1].second == "on")
+                c.whole_image_only = true;
+        }
         return v;
     });
 }
@@ -363,13 +410,13 @@ TEST(ConsistencyImage, NegativeControlOneBounceShortFails) {
 
 // A fixed seed gives the same film whatever the number of threads (render.h), bit for bit; a
 // different seed gives a different one.
-Film render_in_arena(int threads, uint64_t seed) {
+Film render_in_arena(int threads, uint64_t seed, const Settings& settings = {}) {
     const test::LoadedScene base = load_scaled("hw3/cornellRR.test", 40);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
     Film film;
     tbb::task_arena arena(threads);
     // 40 spp run as progressive passes of 1, 1, 2, 4, 8, 16, 8 samples.
-    arena.execute([&] { film = render_with(*scene, base, 40, seed, {}); });
+    arena.execute([&] { film = render_with(*scene, base, 40, seed, settings); });
     return film;
 }
 
@@ -393,6 +440,18 @@ TEST(ConsistencyImage, SameSeedIsBitIdenticalOnOneAndTwoThreads) {
     std::printf("seed 7 vs seed 8: %zu of %d pixels differ\n", d, one.width() * one.height());
     // Every pixel that is not black in both sees noise: nearly all must differ.
     EXPECT_GT(d, size_t(0.9 * one.width() * one.height()));
+}
+
+TEST(ConsistencyImage, WavefrontSameSeedIsBitIdenticalOnOneAndTwoThreads) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    const Settings wavefront = {{"kernel", "wavefront"}};
+    const Film one = render_in_arena(1, 7, wavefront), two = render_in_arena(2, 7, wavefront);
+    EXPECT_EQ(differing_pixels(one, two), 0u);
+    const Film other = render_in_arena(2, 8, wavefront);
+    EXPECT_GT(differing_pixels(one, other), size_t(0.9 * one.width() * one.height()));
+    // Its own random numbers: not the specialised kernel's image.
+    EXPECT_GT(differing_pixels(one, render_in_arena(2, 7)),
+              size_t(0.9 * one.width() * one.height()));
 }
 
 }  // namespace

@@ -1,8 +1,9 @@
 #pragma once
-// The interface of the wavefront probe's 8-wide kernel (wavefront_kernel.cpp). Plain data only:
-// that file is compiled for AVX2 and FMA and includes nothing of mist's, so that no inline
-// function of mist's, the standard library's or TBB's is ever compiled twice with different
-// instruction sets (the linker would keep one copy for both translation units).
+// The interface of the 8-wide wavefront kernel (wavefront_kernel.cpp; settings kernel=wavefront,
+// wavefront_render.h). Plain data only: that file is compiled for AVX2 and FMA and includes
+// nothing of mist's, so that no inline function of mist's, the standard library's or TBB's is
+// ever compiled twice with different instruction sets (the linker would keep one copy for both
+// translation units).
 #include <embree3/rtcore.h>
 
 #include <cstddef>
@@ -12,8 +13,9 @@ namespace mist_wavefront {
 
 /// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong,
 /// GGX and Lambert materials, point lights (the course's attenuation) and quad lights (sampled by
-/// area), picked uniformly, a pinhole camera, NEE off, on or MIS (balance, or power with beta 2),
-/// hemisphere, cosine or BSDF bounces, Russian roulette, nothing emissive but the quad lights.
+/// area, or by solid angle through mist's own code where mist's rule says so), picked uniformly, a
+/// pinhole camera, NEE off, on or MIS (balance, or power with beta 2), hemisphere, cosine or BSDF
+/// bounces, Russian roulette, nothing emissive but the quad lights.
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
@@ -55,6 +57,17 @@ struct KernelScene {
     const float* quad_normal = nullptr;        ///< the emitting side
     const float* quad_area = nullptr;          ///< 1 per quad light
     const float* quad_sample_error = nullptr;  ///< mist's bound on a sampled point's error
+    /// Per quad light, where mist samples it by solid angle (quad_light.h): kSolidAngleNever,
+    /// kSolidAngleAlways, or kSolidAngleNear (QuadLightSampling::Auto: on the emitting side
+    /// within sqrt(quad_near_distance2) of quad_centre).
+    const int32_t* quad_solid_angle_rule = nullptr;
+    const float* quad_centre = nullptr;
+    const float* quad_near_distance2 = nullptr;
+    /// mist's own solid-angle set-up of quad light `light` seen from `p`, called lane by lane
+    /// where the rule above may apply: returns the solid angle sampled (0: sampled by area
+    /// there) and, when `u` is not null, warps it to the sample's (ab, ac) coordinates.
+    float (*quad_solid_angle)(const void* user, int light, const float p[3], float u[2]) = nullptr;
+    const void* light_user = nullptr;
     /// A sphere's hit rebuilt by mist's own sphere_hit (a scalar call per lane that hit one):
     /// point, its error bound, unit normal, material.
     void (*sphere_hit)(const void* user, uint32_t prim, const float origin[3],
@@ -89,6 +102,8 @@ enum GeometryKindCode : int32_t {
     kGeometrySpheres = 2
 };
 
+enum SolidAngleRule : int32_t { kSolidAngleNever = 0, kSolidAngleAlways = 1, kSolidAngleNear = 2 };
+
 enum RecordedKind : uint8_t { kRecordedCamera = 0, kRecordedBounce = 1, kRecordedShadow = 2 };
 
 /// Rays recorded for the replay, into storage the caller owns (no allocation in the kernel).
@@ -99,15 +114,29 @@ struct RayRecord {
     size_t size = 0;
 };
 
-struct TileResult {
-    uint64_t rays = 0;
-    uint64_t samples = 0;
+/// One tile's share of a pass: samples [first_sample, first_sample + sample_count) of the
+/// pixels of [x0, x1) x [y0, y1) that `active` (the whole image, row-major; null: all) sets.
+struct TileRequest {
+    int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
+    uint32_t first_sample = 0, sample_count = 0;
+    const uint8_t* active = nullptr;
 };
 
-/// Renders samples [0, spp) of every pixel of [x0, x1) x [y0, y1) into `film` (row-major, the
-/// scene's width), 8 paths at a time; a lane whose path ends takes the tile's next sample.
-/// `record`, when not null, gets every ray traced until it is full.
-TileResult render_tile(const KernelScene& scene, int x0, int y0, int x1, int y1, uint32_t spp,
-                       PixelAccumulator* film, RayRecord* record);
+struct TileResult {
+    uint64_t rays = 0;
+    uint64_t samples = 0;  ///< camera samples taken, valid or not
+    /// Samples dropped (not finite and non-negative), by kind, as mist's tile loop counts them,
+    /// and the first of them in (sample, pixel) order (pixel -1: none).
+    uint64_t nan = 0, inf = 0, negative = 0;
+    int64_t first_invalid_pixel = -1;
+    uint32_t first_invalid_sample = 0;
+};
+
+/// Renders `request` into `film` (the tile's pixels, row-major, x1 - x0 wide, zeroed by the
+/// caller), 8 paths at a time; a lane whose path ends takes the tile's next sample. Each
+/// sample's random numbers depend only on (seed, pixel, sample index). `record`, when not null,
+/// gets every ray traced until it is full.
+TileResult render_tile(const KernelScene& scene, const TileRequest& request, PixelAccumulator* film,
+                       RayRecord* record);
 
 }  // namespace mist_wavefront

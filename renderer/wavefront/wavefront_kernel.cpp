@@ -1,18 +1,18 @@
-// The wavefront probe's kernel: 8 paths in lockstep, shaded all 8 at once with GCC's vector
-// extensions and AVX2 gathers (this file only is compiled with -mavx2 -mfma; written lane by
-// lane instead, GCC vectorised none of it), their rays traced as rtcIntersect8 / rtcOccluded8
-// packets. A lane whose path ends takes the tile's next sample (path regeneration), so the
-// packets stay full until the tile runs out of samples.
+// The wavefront kernel (settings kernel=wavefront): 8 paths in lockstep, shaded all 8 at once with
+// GCC's vector extensions and AVX2 gathers (this file only is compiled with -mavx2 -mfma; written
+// lane by lane instead, GCC vectorised none of it), their rays traced as rtcIntersect8 /
+// rtcOccluded8 packets. A lane whose path ends takes the tile's next sample (path regeneration), so
+// the packets stay full until the tile runs out of samples.
 //
-// It renders what mist's path tracer renders for the scenes it accepts (wavefront_probe.cpp
-// checks them; bench/wavefront/README.md lists them): the same estimator (emission found by a
-// ray, weighted against light sampling under MIS; NEE to one light picked uniformly, point
-// lights and quad lights sampled by area; hemisphere, cosine or Phong bounces with weight
-// f cos / pdf; mist's roulette; under NEE on the last bounce's ray not traced), the same
-// hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through mist's own
+// It renders what mist's path tracer renders for the scenes it accepts (wavefront_scene.cpp
+// checks them): the same estimator (emission found by a ray, weighted against light sampling
+// under MIS; NEE to one light picked uniformly, point lights, quad lights sampled by area or,
+// where mist's rule says so, by solid angle through mist's own code; hemisphere, cosine or Phong
+// bounces with weight f cos / pdf; mist's roulette; under NEE on the last bounce's ray not traced),
+// the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through mist's own
 // sphere_hit), but its own random numbers (a counter hash per sample and dimension), so its
 // image agrees with mist's within noise, not bit for bit.
-#include "bench/wavefront/wavefront_kernel.h"
+#include "renderer/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
 
@@ -67,6 +67,10 @@ inline vf vabs(vf x) {
 }
 inline vf vmax(vf a, vf b) {
     return a > b ? a : b;
+}
+/// -1 where x is finite (not NaN or infinite), 0 elsewhere.
+inline vi finite(vf x) {
+    return vabs(x) < kInfinity;
 }
 /// MIS weight of technique f against g, one sample each (mist's balance_heuristic and
 /// power_heuristic with beta 2): 0 where pdf_f is 0, 1 where pdf_g is 0.
@@ -166,6 +170,27 @@ inline vf vpow(vf x, vf s) {
     return x > 0 ? vexp2(s * vlog2(x > 0 ? x : vf{} + 1.0f)) : vf{};
 }
 
+inline bool any(vi mask) {
+    return _mm256_movemask_ps(__m256(mask)) != 0;
+}
+
+/// The lanes of `mask` where mist may sample quad light `light` by solid angle from p (its
+/// rule, quad_light.h's solid_angle_setup); mist's own code decides the rest lane by lane.
+vi solid_angle_lanes(const KernelScene& sc, vi mask, vu light, vf px, vf py, vf pz) {
+    const vi rule = vi(gather(reinterpret_cast<const uint32_t*>(sc.quad_solid_angle_rule), light));
+    mask &= rule != int32_t(kSolidAngleNever);
+    if (!any(mask)) return mask;
+    const vu l3 = light * 3u;
+    const vf dx = px - gather(sc.light_position, l3), dy = py - gather(sc.light_position, l3 + 1u),
+             dz = pz - gather(sc.light_position, l3 + 2u);
+    const vi front = (dx * gather(sc.quad_normal, l3) + dy * gather(sc.quad_normal, l3 + 1u) +
+                      dz * gather(sc.quad_normal, l3 + 2u)) > 0;
+    const vf cx = px - gather(sc.quad_centre, l3), cy = py - gather(sc.quad_centre, l3 + 1u),
+             cz = pz - gather(sc.quad_centre, l3 + 2u);
+    const vi near = (cx * cx + cy * cy + cz * cz) < gather(sc.quad_near_distance2, light);
+    return mask & ((rule == int32_t(kSolidAngleAlways)) | (front & near));
+}
+
 /// The lanes' path state, structure of arrays.
 struct Lanes {
     alignas(32) float ox[kLanes], oy[kLanes], oz[kLanes];
@@ -175,7 +200,9 @@ struct Lanes {
     alignas(32) uint32_t key[kLanes];  ///< hash of (seed, pixel, sample)
     alignas(32) uint32_t dim[kLanes];  ///< next dimension
     alignas(32) int depth[kLanes];
-    alignas(32) int pixel[kLanes];       ///< film index; -1: lane empty
+    alignas(32) int pixel[kLanes];  ///< image index (y * width + x); -1: lane empty
+    alignas(32) int slot[kLanes];   ///< index in the tile's film
+    alignas(32) uint32_t sample[kLanes];
     alignas(32) int camera[kLanes];      ///< 1 while the lane's ray is its camera ray
     alignas(32) float prev_pdf[kLanes];  ///< solid-angle pdf of the direction that led here
     alignas(32) float prev_x[kLanes], prev_y[kLanes], prev_z[kLanes];  ///< the vertex it left
@@ -185,7 +212,8 @@ inline float next_1d(Lanes& s, int k) {
     return to_unit(hash32(s.key[k] + 0x9e3779b9u * (s.dim[k]++)));
 }
 
-void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, uint32_t sample) {
+void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, int slot,
+                  uint32_t sample) {
     const uint32_t pixel = uint32_t(py) * uint32_t(sc.width) + uint32_t(px);
     s.key[k] = hash32(hash32(sc.seed ^ hash32(pixel + 0x9e3779b9u)) + sample);
     s.dim[k] = 0;
@@ -205,19 +233,35 @@ void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, uint32
     s.l_r[k] = s.l_g[k] = s.l_b[k] = 0.0f;
     s.depth[k] = 0;
     s.pixel[k] = int(pixel);
+    s.slot[k] = slot;
+    s.sample[k] = sample;
     s.camera[k] = 1;
     s.prev_pdf[k] = 0;
     s.prev_x[k] = s.prev_y[k] = s.prev_z[k] = 0;
 }
 
 /// Welford's update of one pixel (mist's PixelStats::add), dropping what is not finite and
-/// non-negative as mist's tile loop does.
+/// non-negative as mist's tile loop does (classify_sample), counted by kind.
 void finish_sample(PixelAccumulator* film, const Lanes& s, int k, TileResult& out) {
     ++out.samples;
     const float x[3] = {s.l_r[k], s.l_g[k], s.l_b[k]};
-    for (int c = 0; c < 3; ++c)
-        if (!(x[c] >= 0 && x[c] < kInfinity)) return;
-    PixelAccumulator& p = film[s.pixel[k]];
+    bool nan = false, inf = false, negative = false;
+    for (int c = 0; c < 3; ++c) {
+        nan |= x[c] != x[c];
+        inf |= x[c] == kInfinity || x[c] == -kInfinity;
+        negative |= x[c] < 0;
+    }
+    if (nan || inf || negative) {
+        nan ? ++out.nan : inf ? ++out.inf : ++out.negative;
+        const uint32_t sample = s.sample[k];
+        if (out.first_invalid_pixel < 0 || sample < out.first_invalid_sample ||
+            (sample == out.first_invalid_sample && s.pixel[k] < out.first_invalid_pixel)) {
+            out.first_invalid_pixel = s.pixel[k];
+            out.first_invalid_sample = sample;
+        }
+        return;
+    }
+    PixelAccumulator& p = film[s.slot[k]];
     ++p.count;
     for (int c = 0; c < 3; ++c) {
         const float delta = x[c] - p.mean[c];
@@ -291,13 +335,14 @@ inline void init_context(RTCIntersectContext& c) {
 
 }  // namespace
 
-TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, uint32_t spp,
-                       PixelAccumulator* film, RayRecord* record) {
+TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelAccumulator* film,
+                       RayRecord* record) {
     TileResult out;
     Lanes s;
     for (int k = 0; k < kLanes; ++k) s.pixel[k] = -1;
-    const int tile_w = x1 - x0;
-    const uint64_t total = uint64_t(tile_w) * uint64_t(y1 - y0) * spp;
+    const int tile_w = request.x1 - request.x0;
+    const uint64_t spp = request.sample_count;
+    const uint64_t total = uint64_t(tile_w) * uint64_t(request.y1 - request.y0) * spp;
     uint64_t next = 0;  // the tile's next sample: pixel-major, sample-minor
 
     alignas(32) RTCRayHit8 rh;
@@ -311,13 +356,20 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
     init_context(context);
 
     for (;;) {
-        // Regenerate: empty lanes take the next samples.
+        // Regenerate: empty lanes take the next samples, skipping pixels that are not active.
         int active = 0;
         for (int k = 0; k < kLanes; ++k) {
-            if (s.pixel[k] < 0 && next < total) {
-                const uint64_t pixel_in_tile = next / spp;
-                start_sample(sc, s, k, x0 + int(pixel_in_tile % uint64_t(tile_w)),
-                             y0 + int(pixel_in_tile / uint64_t(tile_w)), uint32_t(next % spp));
+            while (s.pixel[k] < 0 && next < total) {
+                const uint64_t slot = next / spp;
+                const int px = request.x0 + int(slot % uint64_t(tile_w));
+                const int py = request.y0 + int(slot / uint64_t(tile_w));
+                if (request.active &&
+                    !request.active[uint64_t(py) * uint64_t(sc.width) + uint64_t(px)]) {
+                    next = (slot + 1) * spp;
+                    continue;
+                }
+                start_sample(sc, s, k, px, py, int(slot),
+                             request.first_sample + uint32_t(next % spp));
                 ++next;
             }
             active += s.pixel[k] >= 0;
@@ -377,7 +429,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         vf gx = mesh_hit ? ldf(rh.hit.Ng_x) : zero, gy = mesh_hit ? ldf(rh.hit.Ng_y) : zero,
            gz = mesh_hit ? ldf(rh.hit.Ng_z) : one;
         vu material = gather(sc.triangle_material, tri);
-        if (_mm256_movemask_ps(__m256(sphere_hit)) != 0) {
+        if (any(sphere_hit)) {
             for (int k = 0; k < kLanes; ++k) {
                 if (!sphere_hit[k]) continue;
                 const float o[3] = {s.ox[k], s.oy[k], s.oz[k]};
@@ -419,9 +471,24 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             const vf dist2 = qx * qx + qy * qy + qz * qz;
             const vf cos_l = -(qx * nlx + qy * nly + qz * nlz) / vsqrt(vmax(dist2, splat(1e-30f)));
             const vf area = gather(sc.quad_area, light);
-            const vf pdf_light = (cos_l > 0) & (dist2 > 0)
-                                     ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
-                                     : zero;
+            vf pdf_light = ((cos_l > 0) & (dist2 > 0))
+                               ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
+                               : zero;
+            if (sc.mis) {
+                // Where light sampling from the vertex before would have been by solid angle.
+                const vf qx0 = ldf(s.prev_x), qy0 = ldf(s.prev_y), qz0 = ldf(s.prev_z);
+                const vi near = solid_angle_lanes(
+                    sc, light_hit & front & (depth > 0) & (pdf_light > 0), light, qx0, qy0, qz0);
+                if (any(near)) {
+                    for (int k = 0; k < kLanes; ++k) {
+                        if (!near[k]) continue;
+                        const float q[3] = {qx0[k], qy0[k], qz0[k]};
+                        const float omega =
+                            sc.quad_solid_angle(sc.light_user, int(light[k]), q, nullptr);
+                        if (omega > 0) pdf_light[k] = pmf / omega;
+                    }
+                }
+            }
             const vf w = depth == 0 || sc.nee_off ? one
                          : sc.mis ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
                                   : zero;
@@ -446,7 +513,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vi has_lobe = spec_p > 0;
         // Whether any lane has a Phong lobe: if none, its pow is skipped for all 8 (a uniform
         // branch, as a wavefront renderer would sort or skip per material).
-        const bool any_lobe = _mm256_movemask_ps(__m256(has_lobe)) != 0;
+        const bool any_lobe = any(has_lobe);
         // mist's Material::reflects(): every material but the lights' black one (a GGX lobe
         // with ks = 0 still has Schlick's Fresnel term at grazing angles).
         const vi reflects =
@@ -473,7 +540,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         // renderer/materials/ggx.h), in the frame (f1, f2, n) around the normal.
         const vi is_ggx =
             vi(gather(reinterpret_cast<const uint32_t*>(sc.material_is_ggx), material)) != 0;
-        const bool any_ggx = _mm256_movemask_ps(__m256(is_ggx & surface_hit)) != 0;
+        const bool any_ggx = any(is_ggx & surface_hit);
         const vf alpha = gather(sc.alpha, material), alpha2 = alpha * alpha;
         const vf nsign = gz >= 0 ? one : splat(-1.0f);
         const vf na = -1.0f / (nsign + gz), nb = gx * gy * na;
@@ -552,10 +619,25 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
                      acz = gather(sc.quad_edge_ac, q3 + 2u);
             const vf nlx = gather(sc.quad_normal, q3), nly = gather(sc.quad_normal, q3 + 1u),
                      nlz = gather(sc.quad_normal, q3 + 2u);
-            // The light point: the point light itself, or corner + ul1 ab + ul2 ac.
-            const vf yx = is_quad ? lpx + abx * ul1 + acx * ul2 : lpx;
-            const vf yy = is_quad ? lpy + aby * ul1 + acy * ul2 : lpy;
-            const vf yz = is_quad ? lpz + abz * ul1 + acz * ul2 : lpz;
+            // Where mist samples the quad light by solid angle, its own code warps (ul1, ul2).
+            const vi wants_light =
+                reflects & (depth < sc.max_bounces) & (sc.nee_off ? vi{} : ~vi{});
+            const vi near =
+                solid_angle_lanes(sc, wants_light & is_quad, is_quad ? vu(l) : zero_u, px, py, pz);
+            vf s1 = ul1, s2 = ul2, omega = zero;
+            if (any(near)) {
+                for (int k = 0; k < kLanes; ++k) {
+                    if (!near[k]) continue;
+                    const float p[3] = {px[k], py[k], pz[k]};
+                    float uv[2] = {ul1[k], ul2[k]};
+                    const float o = sc.quad_solid_angle(sc.light_user, l[k], p, uv);
+                    if (o > 0) s1[k] = uv[0], s2[k] = uv[1], omega[k] = o;
+                }
+            }
+            // The light point: the point light itself, or corner + s1 ab + s2 ac.
+            const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
+            const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
+            const vf yz = is_quad ? lpz + abz * s1 + acz * s2 : lpz;
             const vf lx = yx - px, ly = yy - py, lz = yz - pz;
             const vf dist2 = lx * lx + ly * ly + lz * lz;
             const vf dist = vsqrt(dist2);
@@ -569,10 +651,10 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             const vf area = gather(sc.quad_area, is_quad ? vu(l) : zero_u);
             // Light sample density in solid angle, light choice included (1 for a point light:
             // its contribution is intensity / falloff, divided by the pmf).
-            const vf pdf_quad = pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
+            const vf pdf_quad = omega > 0 ? pmf / vmax(omega, splat(1e-30f))
+                                          : pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
             const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
-            vi lit = reflects & (depth < sc.max_bounces) & (cos_s > 0) & (dist > 0) & ok &
-                     (sc.nee_off ? vi{} : ~vi{});
+            vi lit = wants_light & (cos_s > 0) & (dist > 0) & ok;
             vf fr, fg, fb, pdf_brdf;
             bsdf(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
             // mist traces no shadow ray where the BSDF is black for the light's direction.
@@ -587,7 +669,6 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
             st(contrib_r, beta_r * fr * gather(sc.light_intensity, l3) * scale);
             st(contrib_g, beta_g * fg * gather(sc.light_intensity, l3 + 1u) * scale);
             st(contrib_b, beta_b * fb * gather(sc.light_intensity, l3 + 2u) * scale);
-            st(shadow_valid, lit);
             // A quad light's end is moved off the light towards the surface (its normal faces
             // the surface wherever cos_l > 0) by mist's margin times its error bound.
             const vf eyx = gather(sc.quad_sample_error, q3),
@@ -599,12 +680,17 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
                      tz = yz + nlz * toff - oz;
             const vf tlen = vsqrt(tx * tx + ty * ty + tz * tz);
             const vf tinv = 1.0f / vmax(tlen, splat(1e-30f));
+            const vf sdx = is_quad ? tx * tinv : wx, sdy = is_quad ? ty * tinv : wy,
+                     sdz = is_quad ? tz * tinv : wz;
+            const vf tfar = (is_quad ? tlen : dist) * (1.0f - kShadowEpsilon);
+            // mist's is_valid_ray: a NaN ray would walk the whole tree.
+            lit &= finite(ox) & finite(oy) & finite(oz) & finite(sdx) & finite(sdy) & finite(sdz) &
+                   ((sdx * sdx + sdy * sdy + sdz * sdz) > 0) & ~(tfar < 0);
+            st(shadow_valid, lit);
             st(shadow.org_x, ox), st(shadow.org_y, oy), st(shadow.org_z, oz);
-            st(shadow.dir_x, is_quad ? tx * tinv : wx);
-            st(shadow.dir_y, is_quad ? ty * tinv : wy);
-            st(shadow.dir_z, is_quad ? tz * tinv : wz);
+            st(shadow.dir_x, sdx), st(shadow.dir_y, sdy), st(shadow.dir_z, sdz);
             st(shadow.tnear, zero);
-            st(shadow.tfar, (is_quad ? tlen : dist) * (1.0f - kShadowEpsilon));
+            st(shadow.tfar, tfar);
             st(shadow.time, zero);
             st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
         }
@@ -618,7 +704,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vi ggx_specular = specular_lobe & is_ggx & surface_hit;
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
-        const bool any_specular = _mm256_movemask_ps(__m256(specular)) != 0;
+        const bool any_specular = any(specular);
         const vf z_cosine = sc.hemisphere_sampling ? u1 : vsqrt(vmax(zero, 1.0f - u1));
         const vf z =
             any_specular ? (specular ? vpow(u1, 1.0f / (shin + 1.0f)) : z_cosine) : z_cosine;
@@ -633,7 +719,7 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const vf t2x = b, t2y = sign + axy * axy * a, t2z = -axy;
         vf nx = t1x * lxl + t2x * lyl + axx * lzl, ny = t1y * lxl + t2y * lyl + axy * lzl,
            nz = t1z * lxl + t2z * lyl + axz * lzl;
-        if (_mm256_movemask_ps(__m256(ggx_specular)) != 0) {
+        if (any(ggx_specular)) {
             // GGX's specular lobe: a normal visible from wo (Heitz 2018; mist's
             // sample_ggx_visible_normal), wo reflected about it, back to world space.
             const vf vx0 = alpha * wo_x, vy0 = alpha * wo_y, vz0 = wo_z;
@@ -671,7 +757,10 @@ TileResult render_tile(const KernelScene& sc, int x0, int y0, int x1, int y1, ui
         const bool last_ray_useless = !sc.nee_off && !sc.mis;  // NEE on
         vi bounce = reflects &
                     (last_ray_useless ? depth + 1 < sc.max_bounces : depth < sc.max_bounces) &
-                    (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0));
+                    (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0)) &
+                    // mist's is_valid_ray: a path whose next ray is not finite ends there.
+                    finite(ox) & finite(oy) & finite(oz) & finite(nx) & finite(ny) & finite(nz) &
+                    ((nx * nx + ny * ny + nz * nz) > 0);
         if (sc.russian_roulette) {
             // mist's rule: continue with probability min(max component of throughput, 1).
             const vf tr = beta_r * wr, tg = beta_g * wg, tb = beta_b * wb;
