@@ -304,8 +304,19 @@ nlohmann::json levers_json(const BenchLevers& l) {
                         {"rr_gain", l.rr_gain},
                         {"area_light_seconds", l.area_light_seconds},
                         {"area_light_relmse", l.area_light_relmse},
-                        {"light_gain", l.light_gain}};
+                        {"light_gain", l.light_gain},
+                        {"wavefront_seconds", nullptr},
+                        {"wavefront_relmse", nullptr},
+                        {"wavefront_speedup", nullptr},
+                        {"wavefront_fallback", nullptr}};
     if (l.sobol_relmse) j["sobol_relmse"] = *l.sobol_relmse, j["sobol_gain"] = *l.sobol_gain;
+    if (l.wavefront_speedup) {
+        j["wavefront_seconds"] = *l.wavefront_seconds;
+        j["wavefront_relmse"] = *l.wavefront_relmse;
+        j["wavefront_speedup"] = *l.wavefront_speedup;
+    } else {
+        j["wavefront_fallback"] = l.wavefront_fallback;
+    }
     return j;
 }
 
@@ -343,29 +354,32 @@ std::string bench_table(const BenchResult& r) {
     bool any_levers = false;
     for (const BenchScene& s : r.scenes) any_levers = any_levers || s.levers.has_value();
     if (!any_levers) return out;
-    std::snprintf(line, sizeof line, "\n%-16s %6s %11s %8s %10s %10s %10s %10s %12s %8s\n",
+    std::snprintf(line, sizeof line, "\n%-16s %6s %11s %8s %10s %10s %10s %10s %10s %12s %8s\n",
                   "levers (mis)", "spp", "specialized", "threads", "sobol", "adaptive", "late RR",
-                  "near light", "/raw (spec.)", "RSS MB");
+                  "near light", "wavefront", "/raw (spec.)", "RSS MB");
     out += line;
     for (const BenchScene& s : r.scenes) {
         if (!s.levers) continue;
         const BenchLevers& l = *s.levers;
-        char sobol[32] = "-";
+        char sobol[32] = "-", wavefront[32] = "-";
         if (l.sobol_gain) std::snprintf(sobol, sizeof sobol, "%.2fx", *l.sobol_gain);
+        if (l.wavefront_speedup)
+            std::snprintf(wavefront, sizeof wavefront, "%.2fx", *l.wavefront_speedup);
         double raw = 0;
         for (const BenchStrategy& b : s.strategies)
             if (b.name == "mis") raw = b.raw_ratio;
         std::snprintf(line, sizeof line,
-                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %12.2f %8.0f\n",
+                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %10s %12.2f %8.0f\n",
                       s.name.c_str(), l.spp, l.specialized_speedup, l.thread_scaling, sobol,
-                      l.adaptive_gain, l.rr_gain, l.light_gain, raw, s.peak_rss_mb);
+                      l.adaptive_gain, l.rr_gain, l.light_gain, wavefront, raw, s.peak_rss_mb);
         out += line;
     }
     out +=
         "(specialized: general kernel seconds / specialised; threads: 1 thread / all; sobol: "
         "relMSE independent / sobol at equal spp; adaptive: relMSE uniform / adaptive at equal "
         "time; late RR: efficiency with rr_depth 3 / rr_depth 0 at equal spp; near light: "
-        "efficiency with quad_light_sampling auto / area at equal spp)\n";
+        "efficiency with quad_light_sampling auto / area at equal spp; wavefront: specialised "
+        "kernel seconds / kernel=wavefront at equal spp, - where it falls back)\n";
     return out;
 }
 

@@ -10,6 +10,7 @@
 #include "api/diagnostics.h"
 #include "api/settings.h"
 #include "renderer/progressive.h"
+#include "renderer/wavefront/wavefront_render.h"
 
 namespace mist {
 namespace {
@@ -105,6 +106,16 @@ BenchLevers measure_levers(const Scene& scene, const RenderSettings& mis, const 
     out.area_light_relmse = relmse(q.film, reference);
     out.light_gain = (out.area_light_relmse * out.area_light_seconds) /
                      std::max(out.independent_relmse * out.specialized_seconds, 1e-300);
+
+    RenderSettings wavefront = special;
+    wavefront.kernel = KernelChoice::Wavefront;
+    out.wavefront_fallback = wavefront_fallback_reason(scene, wavefront);
+    if (out.wavefront_fallback.empty()) {
+        const Run w = render(scene, wavefront, budget);
+        out.wavefront_seconds = w.result.seconds;
+        out.wavefront_relmse = relmse(w.film, reference);
+        out.wavefront_speedup = out.specialized_seconds / std::max(w.result.seconds, 1e-9);
+    }
     return out;
 }
 

@@ -14,8 +14,12 @@
 //                         equal spp
 //   light_gain          = efficiency with quad_light_sampling `auto` (solid angle near a quad
 //                         light, the default) over `area` everywhere, at equal spp
+//   wavefront_speedup   = seconds of the specialised kernel / the wavefront kernel (an image
+//                         that agrees within noise), at equal spp; absent where the wavefront
+//                         kernel falls back (wavefront_fallback, the reason)
 #include <cstdint>
 #include <optional>
+#include <string>
 
 #include "renderer/film/film.h"
 #include "renderer/render_settings.h"
@@ -35,6 +39,8 @@ struct BenchLevers {
     int rr_depth = 0;
     double rr_seconds = 0, rr_relmse = 0, rr_gain = 0;
     double area_light_seconds = 0, area_light_relmse = 0, light_gain = 0;
+    std::optional<double> wavefront_seconds, wavefront_relmse, wavefront_speedup;
+    std::string wavefront_fallback;
 };
 
 /// The rr_depth the rr_gain lever compares with the default (pbrt-v4 waits 1 bounce, Mitsuba 3

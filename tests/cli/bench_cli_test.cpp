@@ -77,6 +77,11 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
         EXPECT_TRUE(l[k].is_number()) << k << " in " << l.dump();
     EXPECT_EQ(l["spp"], 2);
     EXPECT_EQ(l["rr_depth"], 3);
+    // The wavefront lever: its ratio, or the reason it fell back, never both or neither.
+    EXPECT_NE(l["wavefront_speedup"].is_number(), l["wavefront_fallback"].is_string()) << l.dump();
+    if (l["wavefront_fallback"].is_string()) {
+        EXPECT_FALSE(l["wavefront_fallback"].get<std::string>().empty());
+    }
     EXPECT_NE(r.output.find("levers (mis)"), std::string::npos) << r.output;
 }
 
