@@ -110,6 +110,52 @@ TEST(RenderCli, SameSeedSameImageForAnyThreadCount) {
     EXPECT_FALSE(read_image(c).pixels == ia.pixels) << "the seed has no effect";
 }
 
+// kernel=wavefront as a user asks for it: the stats name the kernel that ran, and where it
+// cannot run, the reason (on stderr too); a seed gives the same image on 1 and 2 threads. (Also
+// the sanitizer build's exercise of the AVX2 kernel: CI runs this label under ASan and UBSan.)
+TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
+    const auto scene = write_file("wavefront.test", kSmallScene);
+    const auto stats = scratch("wavefront.json");
+    auto render = [&](const std::string& extra, const std::filesystem::path& out) {
+        return run_mist("render " + q(scene) + " -o " + q(out) + " --stats " + q(stats) +
+                        " --set kernel=wavefront --seed 3 " + extra);
+    };
+    RunResult r = render("--threads 1", scratch("wavefront1.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    nlohmann::json j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j["settings"]["kernel"], "wavefront");
+    const bool runs = j["kernel"] == "wavefront";
+    if (!runs) {  // a CPU without AVX2 and FMA, or a build without the kernel
+        EXPECT_EQ(j["kernel"], "specialized");
+        EXPECT_NE(j.value("kernel_fallback", "").find("AVX2"), std::string::npos) << j.dump();
+    } else {
+        EXPECT_TRUE(j["kernel_fallback"].is_null());
+        EXPECT_EQ(j["invalid_samples"]["nan"], 0);
+        EXPECT_GT(j["rays"].get<double>(), 32.0 * 24 * 4);
+        r = render("--threads 2", scratch("wavefront2.exr"));
+        ASSERT_EQ(r.exit_code, 0) << r.output;
+        EXPECT_TRUE(read_image(scratch("wavefront1.exr")).pixels ==
+                    read_image(scratch("wavefront2.exr")).pixels);
+    }
+    // What it cannot render: the specialised kernel renders, and says why.
+    r = render("--set sampler=sobol", scratch("wavefront-sobol.exr"));
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j["kernel"], "specialized");
+    if (runs) {
+        EXPECT_EQ(j["kernel_fallback"], "the sampler is sobol");
+        EXPECT_NE(r.output.find("kernel=wavefront: the specialised kernel renders: the sampler is "
+                                "sobol"),
+                  std::string::npos)
+            << r.output;
+    }
+    // A misspelt kernel is refused with the choices.
+    r = render("--set kernel=wavefrnt", scratch("wavefront-bad.exr"));
+    EXPECT_EQ(r.exit_code, 2) << r.output;
+    EXPECT_NE(r.output.find("expected one of specialized, general, wavefront"), std::string::npos)
+        << r.output;
+}
+
 struct BadInputCase {
     const char* name;
     std::string args;

@@ -192,6 +192,36 @@ TEST(ServerJobs, TestSceneAndJsonSceneRenderWithCorrectImages) {
     EXPECT_EQ(server.terminate(), 0);
 }
 
+// settings.kernel = "wavefront" over HTTP: the job's stats say which kernel rendered (and why
+// not the wavefront one, where it cannot), and its images are whole.
+TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
+    const fs::path dir = fresh_test_dir();
+    MistServer server(dir / "data", {"--workers", "1", "--threads", "2"});
+    server.start();
+    json body = cornell_job(32, 32, 8);
+    body["settings"]["kernel"] = "wavefront";
+    const int64_t id = job_id(server.submit(body));
+    json sobol = body;
+    sobol["settings"]["sampler"] = "sobol";
+    const int64_t id_sobol = job_id(server.submit(sobol));
+    const json j = server.wait_status(id, "succeeded");
+    expect_succeeded_resource(j, 32, 32, 8, "/v1/jobs/" + std::to_string(id));
+    EXPECT_EQ(j["settings"]["kernel"], "wavefront");
+    const json& s = j["stats"];
+    if (s["kernel"] == "wavefront") {
+        EXPECT_TRUE(s["kernel_fallback"].is_null()) << s.dump();
+    } else {  // only a CPU without AVX2 and FMA, or a build without the kernel, may say so
+        EXPECT_EQ(s["kernel"], "specialized");
+        EXPECT_NE(s.value("kernel_fallback", "").find("AVX2"), std::string::npos) << s.dump();
+    }
+    fs::create_directories(dir / "w");
+    fetch_and_check_images(server, j, 32, 32, 8, dir / "w");
+    const json js = server.wait_status(id_sobol, "succeeded");
+    EXPECT_EQ(js["stats"]["kernel"], "specialized");
+    EXPECT_TRUE(js["stats"]["kernel_fallback"].is_string()) << js["stats"].dump();
+    EXPECT_EQ(server.terminate(), 0);
+}
+
 TEST(ServerJobs, ValidateChecksWithoutQueuing) {
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--threads", "1"});
