@@ -1,17 +1,13 @@
 #include "renderer/render.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <cmath>
-#include <mutex>
 #include <optional>
 
 #include "renderer/integrators/analytic_direct.h"
 #include "renderer/integrators/direct.h"
 #include "renderer/integrators/path_tracer.h"
 #include "renderer/integrators/raytracer.h"
-#include "renderer/util/fp_env.h"
+#include "renderer/tile_loop.h"
 #include "renderer/wavefront/wavefront_render.h"
 
 namespace mist {
@@ -97,33 +93,11 @@ template <RadianceSample (*Li)(const IntegratorContext&, const CameraHit&, Sampl
 PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film& film,
                        uint32_t first_sample, uint32_t sample_count, RenderControl* control,
                        const uint8_t* active, PassRayLogs* logs) {
-    const int tiles_x = (film.width() + kTileSize - 1) / kTileSize;
-    const int tiles_y = (film.height() + kTileSize - 1) / kTileSize;
-    const int stride = logs ? std::max(logs->tile_stride, 1) : 1;
-    if (logs) logs->tiles.assign(size_t((tiles_x * tiles_y + stride - 1) / stride), RayLog{});
-    PassStats total;
-    std::mutex total_mutex;
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
-            FtzDazScope ftz;
-            PassStats local;
-            for (int t = r.begin(); t != r.end(); ++t) {
-                if (control && control->cancel.load(std::memory_order_relaxed)) {
-                    local.canceled = true;
-                    break;
-                }
-                if (logs && t % stride != 0) continue;  // recording: only the logged tiles
-                RayLog* log = logs ? &logs->tiles[size_t(t / stride)] : nullptr;
-                local.add(render_tile<Li>(scene, settings, film, (t % tiles_x) * kTileSize,
-                                          (t / tiles_x) * kTileSize, first_sample, sample_count,
-                                          active, log),
-                          film.width());
-                if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
-            }
-            std::lock_guard lock(total_mutex);  // once per task, not per sample
-            total.add(local, film.width());
-        });
-    return total;
+    return for_each_tile(film.width(), film.height(), control, logs,
+                         [&](int x0, int y0, RayLog* log) {
+                             return render_tile<Li>(scene, settings, film, x0, y0, first_sample,
+                                                    sample_count, active, log);
+                         });
 }
 
 // The specialised path kernels: one instantiation per combination of the features that change

@@ -1,13 +1,9 @@
 #include "renderer/wavefront/wavefront_render.h"
 
-#include <tbb/blocked_range.h>
-#include <tbb/parallel_for.h>
-
 #include <algorithm>
-#include <mutex>
 #include <vector>
 
-#include "renderer/util/fp_env.h"
+#include "renderer/tile_loop.h"
 #include "renderer/wavefront/wavefront_scene.h"
 
 namespace mist {
@@ -63,73 +59,51 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
                                 RenderControl* control, const uint8_t* active, PassRayLogs* logs,
                                 const WavefrontOptions& options) {
     PassStats total;
-    total.wavefront = true;
 #ifdef MIST_HAS_WAVEFRONT_KERNEL
     WavefrontScene tables(scene, settings);
     tables.kernel().single_rays = options.single_rays;
     const wf::KernelScene& k = tables.kernel();
-    const int tiles_x = (film.width() + kTileSize - 1) / kTileSize;
-    const int tiles_y = (film.height() + kTileSize - 1) / kTileSize;
-    const int stride = logs ? std::max(logs->tile_stride, 1) : 1;
-    if (logs) logs->tiles.assign(size_t((tiles_x * tiles_y + stride - 1) / stride), RayLog{});
-    std::mutex total_mutex;
-    tbb::parallel_for(
-        tbb::blocked_range<int>(0, tiles_x * tiles_y, 1), [&](const tbb::blocked_range<int>& r) {
-            FtzDazScope ftz;
-            PassStats local;
-            wf::PixelAccumulator tile_film[kTileSize * kTileSize];
+    total =
+        for_each_tile(film.width(), film.height(), control, logs, [&](int x0, int y0, RayLog* log) {
+            wf::TileRequest req;
+            req.x0 = x0, req.y0 = y0;
+            req.x1 = std::min(x0 + kTileSize, film.width());
+            req.y1 = std::min(y0 + kTileSize, film.height());
+            req.first_sample = first_sample, req.sample_count = sample_count;
+            req.active = active;
+            // The rays of a recorded tile (mist bench's replay only: no buffer otherwise).
             std::vector<RTCRay> buffer;
             std::vector<uint8_t> kinds;
-            for (int t = r.begin(); t != r.end(); ++t) {
-                if (control && control->cancel.load(std::memory_order_relaxed)) {
-                    local.canceled = true;
-                    break;
-                }
-                if (logs && t % stride != 0) continue;  // recording: only the logged tiles
-                wf::TileRequest req;
-                req.x0 = (t % tiles_x) * kTileSize, req.y0 = (t / tiles_x) * kTileSize;
-                req.x1 = std::min(req.x0 + kTileSize, film.width());
-                req.y1 = std::min(req.y0 + kTileSize, film.height());
-                req.first_sample = first_sample, req.sample_count = sample_count;
-                req.active = active;
-                wf::RayRecord record;
-                if (logs) {
-                    const size_t cap = record_capacity(k, req);
-                    buffer.resize(cap), kinds.resize(cap);
-                    record = {buffer.data(), kinds.data(), cap, 0};
-                }
-                std::fill(std::begin(tile_film), std::end(tile_film), wf::PixelAccumulator{});
-                const wf::TileResult res =
-                    wf::render_tile(k, req, tile_film, logs ? &record : nullptr);
-                local.add(pass_stats(res, film.width()), film.width());
-                const int tile_w = req.x1 - req.x0;
-                for (int y = req.y0; y < req.y1; ++y)
-                    for (int x = req.x0; x < req.x1; ++x) {
-                        const wf::PixelAccumulator& a =
-                            tile_film[(y - req.y0) * tile_w + (x - req.x0)];
-                        PixelStats p;
-                        p.count = a.count;
-                        p.mean = {a.mean[0], a.mean[1], a.mean[2]};
-                        p.m2 = {a.m2[0], a.m2[1], a.m2[2]};
-                        film.pixel(x, y).merge(p);
-                    }
-                if (logs) {
-                    RayLog& log = logs->tiles[size_t(t / stride)];
-                    for (size_t i = 0; i < record.size; ++i)
-                        log.add(buffer[i],
-                                kinds[i] == wf::kRecordedShadow   ? LoggedRayKind::Occlusion
-                                : kinds[i] == wf::kRecordedCamera ? LoggedRayKind::ClosestCoherent
-                                                                  : LoggedRayKind::Closest);
-                }
-                if (control) control->tiles_done.fetch_add(1, std::memory_order_relaxed);
+            wf::RayRecord record;
+            if (log) {
+                const size_t cap = record_capacity(k, req);
+                buffer.resize(cap), kinds.resize(cap);
+                record = {buffer.data(), kinds.data(), cap, 0};
             }
-            std::lock_guard lock(total_mutex);  // once per task, not per sample
-            total.add(local, film.width());
+            wf::PixelAccumulator tile_film[kTileSize * kTileSize] = {};
+            const wf::TileResult res = wf::render_tile(k, req, tile_film, log ? &record : nullptr);
+            const int tile_w = req.x1 - req.x0;
+            for (int y = req.y0; y < req.y1; ++y)
+                for (int x = req.x0; x < req.x1; ++x) {
+                    const wf::PixelAccumulator& a = tile_film[(y - req.y0) * tile_w + (x - req.x0)];
+                    PixelStats p;
+                    p.count = a.count;
+                    p.mean = {a.mean[0], a.mean[1], a.mean[2]};
+                    p.m2 = {a.m2[0], a.m2[1], a.m2[2]};
+                    film.pixel(x, y).merge(p);
+                }
+            for (size_t i = 0; log && i < record.size; ++i)
+                log->add(buffer[i], kinds[i] == wf::kRecordedShadow ? LoggedRayKind::Occlusion
+                                    : kinds[i] == wf::kRecordedCamera
+                                        ? LoggedRayKind::ClosestCoherent
+                                        : LoggedRayKind::Closest);
+            return pass_stats(res, film.width());
         });
 #else
     (void)scene, (void)settings, (void)film, (void)first_sample, (void)sample_count, (void)control,
         (void)active, (void)logs, (void)options;
 #endif
+    total.wavefront = true;
     return total;
 }
 
