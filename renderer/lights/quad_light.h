@@ -65,6 +65,8 @@ struct QuadLight {
     /// How far along `normal` the traced quad lies in front of this one (a light flush with a
     /// wall, renderer/scene/scene_build.cpp); shadow rays must end short of it.
     float trace_offset() const { return m_trace_offset; }
+    /// The error bound of every sampled point (see m_sample_error).
+    const Vec3f& sample_error() const { return m_sample_error; }
     /// Sets trace_offset() and the sample error bound, which includes it.
     void set_trace_offset(float offset) {
         m_trace_offset = offset;

@@ -1,6 +1,5 @@
 #include "renderer/wavefront/wavefront_scene.h"
 
-#include "renderer/math/float_error.h"
 #include "renderer/scene/surface_hit.h"
 
 namespace mist {
@@ -99,8 +98,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     for (const Light& l : scene.lights) {
         const bool quad = l.type == LightType::Quad;
         const QuadLight& q = l.quad;
-        const Vec3f error = gamma_bound(4) * (abs(q.corner) + abs(q.edge_ab) + abs(q.edge_ac)) +
-                            abs(q.normal) * q.trace_offset();
+        const Vec3f& error = q.sample_error();
         for (int i = 0; i < 3; ++i) {
             m_light_position.push_back(quad ? q.corner[i] : l.point.position[i]);
             m_light_intensity.push_back(quad ? q.radiance[i] : l.point.intensity[i]);
