@@ -174,20 +174,82 @@ inline bool any(vi mask) {
     return _mm256_movemask_ps(__m256(mask)) != 0;
 }
 
+/// One column of a scene table, read per lane. Where the table has at most 8 rows (lights,
+/// materials and geometries usually do) the column sits in a register and a lane's row is one
+/// permute (vpermps); else each read is a gather, which costs about eight loads.
+class Column {
+  public:
+    /// Column `offset` of `rows` rows of `stride` 32-bit values each.
+    void init(const void* table, uint32_t rows, uint32_t stride, uint32_t offset) {
+        m_base = static_cast<const float*>(table) + offset;
+        m_stride = stride;
+        m_small = rows <= uint32_t(kLanes);
+        for (uint32_t r = 0; r < uint32_t(kLanes); ++r)
+            m_rows[r] = m_small && r < rows ? m_base[r * stride] : 0.0f;
+    }
+    vf operator()(vu row) const {
+        if (m_small) return vf(_mm256_permutevar8x32_ps(__m256(ldf(m_rows)), __m256i(row)));
+        return gather(m_base, row * m_stride);
+    }
+    vi as_int(vu row) const { return vi((*this)(row)); }
+
+  private:
+    alignas(32) float m_rows[kLanes];
+    const float* m_base = nullptr;
+    uint32_t m_stride = 1;
+    bool m_small = false;
+};
+
+/// The scene's per-light, per-material and per-geometry tables as Columns (built per tile).
+struct Tables {
+    Column geom_kind, geom_triangle_offset;
+    Column kd[3], ks[3], shininess, specular_probability, is_ggx, reflects, alpha;
+    Column light_position[3], light_intensity[3], light_attenuation[3];
+    Column quad_ab[3], quad_ac[3], quad_normal[3], quad_error[3], quad_centre[3];
+    Column quad_area, quad_near_distance2, quad_rule;
+
+    explicit Tables(const KernelScene& sc) {
+        const uint32_t g = uint32_t(sc.geometry_count), m = uint32_t(sc.material_count);
+        const uint32_t l = uint32_t(sc.light_count);
+        // The quad tables have one dummy row where there is no quad light.
+        const uint32_t q = uint32_t(sc.quad_light_count > 0 ? sc.quad_light_count : 1);
+        geom_kind.init(sc.geom_kind, g, 1, 0);
+        geom_triangle_offset.init(sc.geom_triangle_offset, g, 1, 0);
+        const float* kd_[3] = {sc.kd_r, sc.kd_g, sc.kd_b};
+        const float* ks_[3] = {sc.ks_r, sc.ks_g, sc.ks_b};
+        for (uint32_t c = 0; c < 3; ++c) {
+            kd[c].init(kd_[c], m, 1, 0), ks[c].init(ks_[c], m, 1, 0);
+            light_position[c].init(sc.light_position, l, 3, c);
+            light_intensity[c].init(sc.light_intensity, l, 3, c);
+            light_attenuation[c].init(sc.light_attenuation, l, 3, c);
+            quad_ab[c].init(sc.quad_edge_ab, q, 3, c), quad_ac[c].init(sc.quad_edge_ac, q, 3, c);
+            quad_normal[c].init(sc.quad_normal, q, 3, c);
+            quad_error[c].init(sc.quad_sample_error, q, 3, c);
+            quad_centre[c].init(sc.quad_centre, q, 3, c);
+        }
+        shininess.init(sc.shininess, m, 1, 0);
+        specular_probability.init(sc.specular_probability, m, 1, 0);
+        is_ggx.init(sc.material_is_ggx, m, 1, 0), reflects.init(sc.material_reflects, m, 1, 0);
+        alpha.init(sc.alpha, m, 1, 0);
+        quad_area.init(sc.quad_area, q, 1, 0);
+        quad_near_distance2.init(sc.quad_near_distance2, q, 1, 0);
+        quad_rule.init(sc.quad_solid_angle_rule, q, 1, 0);
+    }
+};
+
 /// The lanes of `mask` where mist may sample quad light `light` by solid angle from p (its
 /// rule, quad_light.h's solid_angle_setup); mist's own code decides the rest lane by lane.
-vi solid_angle_lanes(const KernelScene& sc, vi mask, vu light, vf px, vf py, vf pz) {
-    const vi rule = vi(gather(reinterpret_cast<const uint32_t*>(sc.quad_solid_angle_rule), light));
+vi solid_angle_lanes(const Tables& t, vi mask, vu light, vf px, vf py, vf pz) {
+    const vi rule = t.quad_rule.as_int(light);
     mask &= rule != int32_t(kSolidAngleNever);
     if (!any(mask)) return mask;
-    const vu l3 = light * 3u;
-    const vf dx = px - gather(sc.light_position, l3), dy = py - gather(sc.light_position, l3 + 1u),
-             dz = pz - gather(sc.light_position, l3 + 2u);
-    const vi front = (dx * gather(sc.quad_normal, l3) + dy * gather(sc.quad_normal, l3 + 1u) +
-                      dz * gather(sc.quad_normal, l3 + 2u)) > 0;
-    const vf cx = px - gather(sc.quad_centre, l3), cy = py - gather(sc.quad_centre, l3 + 1u),
-             cz = pz - gather(sc.quad_centre, l3 + 2u);
-    const vi near = (cx * cx + cy * cy + cz * cz) < gather(sc.quad_near_distance2, light);
+    const vf dx = px - t.light_position[0](light), dy = py - t.light_position[1](light),
+             dz = pz - t.light_position[2](light);
+    const vi front = (dx * t.quad_normal[0](light) + dy * t.quad_normal[1](light) +
+                      dz * t.quad_normal[2](light)) > 0;
+    const vf cx = px - t.quad_centre[0](light), cy = py - t.quad_centre[1](light),
+             cz = pz - t.quad_centre[2](light);
+    const vi near = (cx * cx + cy * cy + cz * cz) < t.quad_near_distance2(light);
     return mask & ((rule == int32_t(kSolidAngleAlways)) | (front & near));
 }
 
@@ -208,65 +270,122 @@ struct Lanes {
     alignas(32) float prev_x[kLanes], prev_y[kLanes], prev_z[kLanes];  ///< the vertex it left
 };
 
-inline float next_1d(Lanes& s, int k) {
-    return to_unit(hash32(s.key[k] + 0x9e3779b9u * (s.dim[k]++)));
-}
+/// The tile's samples in the order mist's tile loop takes them (pixel-major, sample-minor),
+/// skipping pixels that are not active: counters, not divisions.
+class SampleCursor {
+  public:
+    SampleCursor(const TileRequest& r, int image_width)
+        : m_r(r), m_width(image_width), m_x(r.x0), m_y(r.y0) {
+        m_done = r.sample_count == 0 || r.x1 <= r.x0 || r.y1 <= r.y0;
+        skip_inactive();
+    }
+    bool done() const { return m_done; }
+    int x() const { return m_x; }
+    int y() const { return m_y; }
+    int slot() const { return m_slot; }  ///< index in the tile's film
+    uint32_t sample() const { return m_r.first_sample + m_index; }
+    void advance() {
+        if (++m_index < m_r.sample_count) return;
+        m_index = 0;
+        next_pixel();
+        skip_inactive();
+    }
 
-void start_sample(const KernelScene& sc, Lanes& s, int k, int px, int py, int slot,
-                  uint32_t sample) {
-    const uint32_t pixel = uint32_t(py) * uint32_t(sc.width) + uint32_t(px);
-    s.key[k] = hash32(hash32(sc.seed ^ hash32(pixel + 0x9e3779b9u)) + sample);
-    s.dim[k] = 0;
-    const bool centre = sc.centered_first_sample && sample == 0;
-    const float x = float(px) + (centre ? (next_1d(s, k), 0.5f) : next_1d(s, k));
-    const float y = float(py) + (centre ? (next_1d(s, k), 0.5f) : next_1d(s, k));
-    // mist's Camera::generate_ray.
+  private:
+    void next_pixel() {
+        ++m_slot;
+        if (++m_x < m_r.x1) return;
+        m_x = m_r.x0;
+        m_done = ++m_y >= m_r.y1;
+    }
+    void skip_inactive() {
+        while (!m_done && m_r.active && !m_r.active[size_t(m_y) * size_t(m_width) + size_t(m_x)])
+            next_pixel();
+    }
+
+    const TileRequest& m_r;
+    int m_width;
+    int m_x, m_y, m_slot = 0;
+    uint32_t m_index = 0;
+    bool m_done = false;
+};
+
+/// Starts the samples that the regeneration gave the `fresh` lanes (their pixel, slot and
+/// sample set, and their pixel's coordinates in px, py): the sample's key, its camera ray
+/// (mist's Camera::generate_ray, jittered by dimensions 0 and 1), an empty path.
+void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
+    const vu pixel = ldu(reinterpret_cast<const unsigned*>(s.pixel)), sample = ldu(s.sample);
+    const vu key = hash32(hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u)) + sample);
+    const vi centre = sc.centered_first_sample ? sample == 0u : vi{};
+    const vf x = px + (centre ? splat(0.5f) : to_unit(hash32(key)));
+    const vf y = py + (centre ? splat(0.5f) : to_unit(hash32(key + 0x9e3779b9u)));
     const float half_w = 0.5f * float(sc.width), half_h = 0.5f * float(sc.height);
-    const float a = sc.tan_half_x * (x - half_w) / half_w;
-    const float b = sc.tan_half_y * (half_h - y) / half_h;
-    float d[3];
-    for (int i = 0; i < 3; ++i) d[i] = sc.cam_u[i] * a + sc.cam_v[i] * b - sc.cam_w[i];
-    const float inv = 1.0f / sqrtf_(d[0] * d[0] + d[1] * d[1] + d[2] * d[2]);
-    s.ox[k] = sc.eye[0], s.oy[k] = sc.eye[1], s.oz[k] = sc.eye[2];
-    s.dx[k] = d[0] * inv, s.dy[k] = d[1] * inv, s.dz[k] = d[2] * inv;
-    s.beta_r[k] = s.beta_g[k] = s.beta_b[k] = 1.0f;
-    s.l_r[k] = s.l_g[k] = s.l_b[k] = 0.0f;
-    s.depth[k] = 0;
-    s.pixel[k] = int(pixel);
-    s.slot[k] = slot;
-    s.sample[k] = sample;
-    s.camera[k] = 1;
-    s.prev_pdf[k] = 0;
-    s.prev_x[k] = s.prev_y[k] = s.prev_z[k] = 0;
+    const vf a = sc.tan_half_x * (x - half_w) / half_w;
+    const vf b = sc.tan_half_y * (half_h - y) / half_h;
+    const vf dx = sc.cam_u[0] * a + sc.cam_v[0] * b - sc.cam_w[0];
+    const vf dy = sc.cam_u[1] * a + sc.cam_v[1] * b - sc.cam_w[1];
+    const vf dz = sc.cam_u[2] * a + sc.cam_v[2] * b - sc.cam_w[2];
+    const vf inv = 1.0f / vsqrt(dx * dx + dy * dy + dz * dz);
+    const vf zero = vf{}, one = splat(1.0f);
+    st(s.key, fresh ? key : ldu(s.key));
+    st(s.dim, fresh ? vu{} + 2u : ldu(s.dim));
+    st(s.ox, fresh ? splat(sc.eye[0]) : ldf(s.ox));
+    st(s.oy, fresh ? splat(sc.eye[1]) : ldf(s.oy));
+    st(s.oz, fresh ? splat(sc.eye[2]) : ldf(s.oz));
+    st(s.dx, fresh ? dx * inv : ldf(s.dx));
+    st(s.dy, fresh ? dy * inv : ldf(s.dy));
+    st(s.dz, fresh ? dz * inv : ldf(s.dz));
+    float* const starts_at_one[] = {s.beta_r, s.beta_g, s.beta_b};
+    for (float* f : starts_at_one) st(f, fresh ? one : ldf(f));
+    float* const starts_at_zero[] = {s.l_r, s.l_g, s.l_b, s.prev_pdf, s.prev_x, s.prev_y, s.prev_z};
+    for (float* f : starts_at_zero) st(f, fresh ? zero : ldf(f));
+    st(s.depth, fresh ? vi{} : ldi(s.depth));
+    st(s.camera, fresh ? vi{} + 1 : ldi(s.camera));
 }
 
-/// Welford's update of one pixel (mist's PixelStats::add), dropping what is not finite and
-/// non-negative as mist's tile loop does (classify_sample), counted by kind.
-void finish_sample(PixelAccumulator* film, const Lanes& s, int k, TileResult& out) {
-    ++out.samples;
-    const float x[3] = {s.l_r[k], s.l_g[k], s.l_b[k]};
-    bool nan = false, inf = false, negative = false;
-    for (int c = 0; c < 3; ++c) {
-        nan |= x[c] != x[c];
-        inf |= x[c] == kInfinity || x[c] == -kInfinity;
-        negative |= x[c] < 0;
-    }
-    if (nan || inf || negative) {
-        nan ? ++out.nan : inf ? ++out.inf : ++out.negative;
-        const uint32_t sample = s.sample[k];
-        if (out.first_invalid_pixel < 0 || sample < out.first_invalid_sample ||
-            (sample == out.first_invalid_sample && s.pixel[k] < out.first_invalid_pixel)) {
-            out.first_invalid_pixel = s.pixel[k];
-            out.first_invalid_sample = sample;
-        }
-        return;
-    }
-    PixelAccumulator& p = film[s.slot[k]];
+/// Welford's update of one pixel (mist's PixelStats::add) with a valid sample.
+inline void add_sample(PixelAccumulator& p, const float x[3]) {
     ++p.count;
     for (int c = 0; c < 3; ++c) {
         const float delta = x[c] - p.mean[c];
         p.mean[c] += delta / float(p.count);
         p.m2[c] += delta * (x[c] - p.mean[c]);
+    }
+}
+
+/// A sample that is not finite and non-negative, dropped as mist's tile loop drops it
+/// (classify_sample): counted by kind, and the first in (sample, pixel) order kept.
+void count_invalid(const float x[3], uint32_t sample, int pixel, TileResult& out) {
+    bool nan = false, inf = false;
+    for (int c = 0; c < 3; ++c) {
+        nan |= x[c] != x[c];
+        inf |= x[c] == kInfinity || x[c] == -kInfinity;
+    }
+    nan ? ++out.nan : inf ? ++out.inf : ++out.negative;
+    if (out.first_invalid_pixel < 0 || sample < out.first_invalid_sample ||
+        (sample == out.first_invalid_sample && pixel < out.first_invalid_pixel)) {
+        out.first_invalid_pixel = pixel;
+        out.first_invalid_sample = sample;
+    }
+}
+
+/// The `ends` lanes' samples into the film (or counted as invalid); the lanes are emptied.
+void finish_samples(PixelAccumulator* film, Lanes& s, vi ends, TileResult& out) {
+    const vf r = ldf(s.l_r), g = ldf(s.l_g), b = ldf(s.l_b);
+    // Finite and non-negative in every channel (NaN fails x >= 0).
+    const vi ok = finite(r) & finite(g) & finite(b) & (r >= 0) & (g >= 0) & (b >= 0);
+    const unsigned end_bits = unsigned(_mm256_movemask_ps(__m256(ends)));
+    const unsigned ok_bits = unsigned(_mm256_movemask_ps(__m256(ok)));
+    out.samples += uint64_t(__builtin_popcount(end_bits));
+    for (unsigned m = end_bits; m != 0; m &= m - 1) {
+        const int k = __builtin_ctz(m);
+        const float x[3] = {s.l_r[k], s.l_g[k], s.l_b[k]};
+        if (ok_bits & (1u << k)) {
+            add_sample(film[s.slot[k]], x);
+        } else {
+            count_invalid(x, s.sample[k], s.pixel[k], out);
+        }
+        s.pixel[k] = -1;
     }
 }
 
@@ -338,12 +457,9 @@ inline void init_context(RTCIntersectContext& c) {
 TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelAccumulator* film,
                        RayRecord* record) {
     TileResult out;
-    Lanes s;
+    Lanes s{};  // empty lanes are read (and masked) too
     for (int k = 0; k < kLanes; ++k) s.pixel[k] = -1;
-    const int tile_w = request.x1 - request.x0;
-    const uint64_t spp = request.sample_count;
-    const uint64_t total = uint64_t(tile_w) * uint64_t(request.y1 - request.y0) * spp;
-    uint64_t next = 0;  // the tile's next sample: pixel-major, sample-minor
+    SampleCursor cursor(request, sc.width);
 
     alignas(32) RTCRayHit8 rh;
     alignas(32) RTCRay8 shadow;
@@ -354,27 +470,28 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                                      kRecordedShadow, kRecordedShadow};
     RTCIntersectContext context;
     init_context(context);
+    const Tables t(sc);
 
     for (;;) {
-        // Regenerate: empty lanes take the next samples, skipping pixels that are not active.
+        // Regenerate: empty lanes take the tile's next samples.
         int active = 0;
+        alignas(32) int fresh[kLanes];
+        alignas(32) float fresh_x[kLanes], fresh_y[kLanes];
         for (int k = 0; k < kLanes; ++k) {
-            while (s.pixel[k] < 0 && next < total) {
-                const uint64_t slot = next / spp;
-                const int px = request.x0 + int(slot % uint64_t(tile_w));
-                const int py = request.y0 + int(slot / uint64_t(tile_w));
-                if (request.active &&
-                    !request.active[uint64_t(py) * uint64_t(sc.width) + uint64_t(px)]) {
-                    next = (slot + 1) * spp;
-                    continue;
-                }
-                start_sample(sc, s, k, px, py, int(slot),
-                             request.first_sample + uint32_t(next % spp));
-                ++next;
+            fresh[k] = 0;
+            if (s.pixel[k] < 0 && !cursor.done()) {
+                fresh[k] = -1;
+                fresh_x[k] = float(cursor.x()), fresh_y[k] = float(cursor.y());
+                s.pixel[k] = cursor.y() * sc.width + cursor.x();
+                s.slot[k] = cursor.slot();
+                s.sample[k] = cursor.sample();
+                cursor.advance();
             }
             active += s.pixel[k] >= 0;
         }
         if (active == 0) break;
+        const vi fresh_lanes = ldi(fresh);
+        if (any(fresh_lanes)) start_samples(sc, s, fresh_lanes, ldf(fresh_x), ldf(fresh_y));
 
         // Closest hits.
         for (int k = 0; k < kLanes; ++k) {
@@ -399,12 +516,12 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         const vi hit = live & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
         const vu geom = hit ? ldu(rh.hit.geomID) : zero_u;
         const vu prim = hit ? ldu(rh.hit.primID) : zero_u;
-        const vi kind_code = vi(gather(reinterpret_cast<const uint32_t*>(sc.geom_kind), geom));
+        const vi kind_code = t.geom_kind.as_int(geom);
         const vi light_hit = hit & (kind_code == int32_t(kGeometryQuadLights));
         const vi sphere_hit = hit & (kind_code == int32_t(kGeometrySpheres));
         const vi mesh_hit = hit & (kind_code == int32_t(kGeometryMesh));
         const vi surface_hit = mesh_hit | sphere_hit;
-        const vu tri = mesh_hit ? gather(sc.geom_triangle_offset, geom) + prim : zero_u;
+        const vu tri = mesh_hit ? vu(t.geom_triangle_offset.as_int(geom)) + prim : zero_u;
         const vu i0 = gather(sc.triangle_vertices, tri * 3u);
         const vu i1 = gather(sc.triangle_vertices, tri * 3u + 1u);
         const vu i2 = gather(sc.triangle_vertices, tri * 3u + 2u);
@@ -452,15 +569,14 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // reflects nothing.
         {
             const vu light = light_hit ? prim >> 1 : zero_u;
-            const vu k3 = light * 3u;
-            const vf cx = gather(sc.light_position, k3), cy = gather(sc.light_position, k3 + 1u),
-                     cz = gather(sc.light_position, k3 + 2u);
-            const vf abx = gather(sc.quad_edge_ab, k3), aby = gather(sc.quad_edge_ab, k3 + 1u),
-                     abz = gather(sc.quad_edge_ab, k3 + 2u);
-            const vf acx = gather(sc.quad_edge_ac, k3), acy = gather(sc.quad_edge_ac, k3 + 1u),
-                     acz = gather(sc.quad_edge_ac, k3 + 2u);
-            const vf nlx = gather(sc.quad_normal, k3), nly = gather(sc.quad_normal, k3 + 1u),
-                     nlz = gather(sc.quad_normal, k3 + 2u);
+            const vf cx = t.light_position[0](light), cy = t.light_position[1](light),
+                     cz = t.light_position[2](light);
+            const vf abx = t.quad_ab[0](light), aby = t.quad_ab[1](light),
+                     abz = t.quad_ab[2](light);
+            const vf acx = t.quad_ac[0](light), acy = t.quad_ac[1](light),
+                     acz = t.quad_ac[2](light);
+            const vf nlx = t.quad_normal[0](light), nly = t.quad_normal[1](light),
+                     nlz = t.quad_normal[2](light);
             // Triangles (a, b, c) and (a, c, d) of the quad a, a+ab, a+ab+ac, a+ac.
             const vi odd = (prim & 1u) != 0;
             const vf wab = odd ? u : u + v, wac = odd ? u + v : v;
@@ -470,7 +586,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf qx = lx - ldf(s.prev_x), qy = ly - ldf(s.prev_y), qz = lz - ldf(s.prev_z);
             const vf dist2 = qx * qx + qy * qy + qz * qz;
             const vf cos_l = -(qx * nlx + qy * nly + qz * nlz) / vsqrt(vmax(dist2, splat(1e-30f)));
-            const vf area = gather(sc.quad_area, light);
+            const vf area = t.quad_area(light);
             vf pdf_light = ((cos_l > 0) & (dist2 > 0))
                                ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
                                : zero;
@@ -478,7 +594,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 // Where light sampling from the vertex before would have been by solid angle.
                 const vf qx0 = ldf(s.prev_x), qy0 = ldf(s.prev_y), qz0 = ldf(s.prev_z);
                 const vi near = solid_angle_lanes(
-                    sc, light_hit & front & (depth > 0) & (pdf_light > 0), light, qx0, qy0, qz0);
+                    t, light_hit & front & (depth > 0) & (pdf_light > 0), light, qx0, qy0, qz0);
                 if (any(near)) {
                     for (int k = 0; k < kLanes; ++k) {
                         if (!near[k]) continue;
@@ -493,9 +609,9 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                          : sc.mis ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
                                   : zero;
             const vf e = (light_hit & front) ? w : zero;
-            st(s.l_r, ldf(s.l_r) + beta_r * gather(sc.light_intensity, k3) * e);
-            st(s.l_g, ldf(s.l_g) + beta_g * gather(sc.light_intensity, k3 + 1u) * e);
-            st(s.l_b, ldf(s.l_b) + beta_b * gather(sc.light_intensity, k3 + 2u) * e);
+            st(s.l_r, ldf(s.l_r) + beta_r * t.light_intensity[0](light) * e);
+            st(s.l_g, ldf(s.l_g) + beta_g * t.light_intensity[1](light) * e);
+            st(s.l_b, ldf(s.l_b) + beta_b * t.light_intensity[2](light) * e);
         }
 
         // The geometric normal, unit, turned towards the viewer.
@@ -504,21 +620,20 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         gx *= side, gy *= side, gz *= side;
         const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
         const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
-        const vf kr = gather(sc.kd_r, material), kg = gather(sc.kd_g, material),
-                 kb = gather(sc.kd_b, material);
-        const vf sr = gather(sc.ks_r, material), sg = gather(sc.ks_g, material),
-                 sb = gather(sc.ks_b, material);
-        const vf shin = gather(sc.shininess, material),
-                 spec_p = gather(sc.specular_probability, material);
-        const vi has_lobe = spec_p > 0;
+        const vf kr = t.kd[0](material), kg = t.kd[1](material), kb = t.kd[2](material);
+        const vf sr = t.ks[0](material), sg = t.ks[1](material), sb = t.ks[2](material);
+        const vf shin = t.shininess(material), spec_p = t.specular_probability(material);
+        const vi is_ggx = t.is_ggx.as_int(material) != 0;
+        const bool any_ggx = any(is_ggx & surface_hit);
+        const bool any_phong = any(~is_ggx & surface_hit);
+        // A GGX material's specular_probability is its own lobe's, not Phong's.
+        const vi has_lobe = (spec_p > 0) & ~is_ggx;
         // Whether any lane has a Phong lobe: if none, its pow is skipped for all 8 (a uniform
         // branch, as a wavefront renderer would sort or skip per material).
-        const bool any_lobe = any(has_lobe);
+        const bool any_lobe = any(has_lobe & surface_hit);
         // mist's Material::reflects(): every material but the lights' black one (a GGX lobe
         // with ks = 0 still has Schlick's Fresnel term at grazing angles).
-        const vi reflects =
-            surface_hit &
-            (vi(gather(reinterpret_cast<const uint32_t*>(sc.material_reflects), material)) != 0);
+        const vi reflects = surface_hit & (t.reflects.as_int(material) != 0);
         // The mirror direction of wo = -d about the normal, for the Phong lobe.
         const vf cos_o = -(dx * gx + dy * gy + dz * gz);
         const vf rx = 2.0f * cos_o * gx + dx, ry = 2.0f * cos_o * gy + dy,
@@ -538,10 +653,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         };
         // mist's Ggx::eval (times cos) and ::pdf (Walter et al. 2007 with a diffuse base,
         // renderer/materials/ggx.h), in the frame (f1, f2, n) around the normal.
-        const vi is_ggx =
-            vi(gather(reinterpret_cast<const uint32_t*>(sc.material_is_ggx), material)) != 0;
-        const bool any_ggx = any(is_ggx & surface_hit);
-        const vf alpha = gather(sc.alpha, material), alpha2 = alpha * alpha;
+        const vf alpha = t.alpha(material), alpha2 = alpha * alpha;
         const vf nsign = gz >= 0 ? one : splat(-1.0f);
         const vf na = -1.0f / (nsign + gz), nb = gx * gy * na;
         const vf f1x = 1.0f + nsign * gx * gx * na, f1y = nsign * nb, f1z = -nsign * gx;
@@ -577,8 +689,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                   (has_h ? spec_p * g1_o * d / (4.0f * wo_z) : zero);
         };
         // The material's f cos and BSDF-sampling pdf, Phong or GGX per lane.
+        // Each is skipped where no lane that hit a surface has it.
         auto bsdf = [&](vf wx, vf wy, vf wz, vf cos_i, vf& fr, vf& fg, vf& fb, vf& pdf) {
-            phong(wx, wy, wz, cos_i, fr, fg, fb, pdf);
+            if (any_phong) {
+                phong(wx, wy, wz, cos_i, fr, fg, fb, pdf);
+            } else {
+                fr = fg = fb = pdf = zero;
+            }
             if (!any_ggx) return;
             vf gr, gg, gb, gpdf;
             ggx(wx, wy, wz, cos_i, gr, gg, gb, gpdf);
@@ -609,21 +726,18 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             vi l = __builtin_convertvector(u_light * float(sc.light_count), vi);
             l = l < sc.light_count - 1 ? l : vi{} + (sc.light_count - 1);
             const vi is_quad = l < sc.quad_light_count;
-            const vu l3 = vu(l) * 3u;
-            const vu q3 = is_quad ? l3 : zero_u;  // quad tables: clamped for point lights
-            const vf lpx = gather(sc.light_position, l3), lpy = gather(sc.light_position, l3 + 1u),
-                     lpz = gather(sc.light_position, l3 + 2u);
-            const vf abx = gather(sc.quad_edge_ab, q3), aby = gather(sc.quad_edge_ab, q3 + 1u),
-                     abz = gather(sc.quad_edge_ab, q3 + 2u);
-            const vf acx = gather(sc.quad_edge_ac, q3), acy = gather(sc.quad_edge_ac, q3 + 1u),
-                     acz = gather(sc.quad_edge_ac, q3 + 2u);
-            const vf nlx = gather(sc.quad_normal, q3), nly = gather(sc.quad_normal, q3 + 1u),
-                     nlz = gather(sc.quad_normal, q3 + 2u);
+            const vu lrow = vu(l);
+            const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
+            const vf lpx = t.light_position[0](lrow), lpy = t.light_position[1](lrow),
+                     lpz = t.light_position[2](lrow);
+            const vf abx = t.quad_ab[0](qrow), aby = t.quad_ab[1](qrow), abz = t.quad_ab[2](qrow);
+            const vf acx = t.quad_ac[0](qrow), acy = t.quad_ac[1](qrow), acz = t.quad_ac[2](qrow);
+            const vf nlx = t.quad_normal[0](qrow), nly = t.quad_normal[1](qrow),
+                     nlz = t.quad_normal[2](qrow);
             // Where mist samples the quad light by solid angle, its own code warps (ul1, ul2).
             const vi wants_light =
                 reflects & (depth < sc.max_bounces) & (sc.nee_off ? vi{} : ~vi{});
-            const vi near =
-                solid_angle_lanes(sc, wants_light & is_quad, is_quad ? vu(l) : zero_u, px, py, pz);
+            const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
             vf s1 = ul1, s2 = ul2, omega = zero;
             if (any(near)) {
                 for (int k = 0; k < kLanes; ++k) {
@@ -645,10 +759,9 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
             const vf cos_s = wx * gx + wy * gy + wz * gz;        // at the surface
             const vf cos_l = -(wx * nlx + wy * nly + wz * nlz);  // at a quad light
-            const vf falloff = gather(sc.light_attenuation, l3) +
-                               gather(sc.light_attenuation, l3 + 1u) * dist +
-                               gather(sc.light_attenuation, l3 + 2u) * dist2;
-            const vf area = gather(sc.quad_area, is_quad ? vu(l) : zero_u);
+            const vf falloff = t.light_attenuation[0](lrow) + t.light_attenuation[1](lrow) * dist +
+                               t.light_attenuation[2](lrow) * dist2;
+            const vf area = t.quad_area(qrow);
             // Light sample density in solid angle, light choice included (1 for a point light:
             // its contribution is intensity / falloff, divided by the pmf).
             const vf pdf_quad = omega > 0 ? pmf / vmax(omega, splat(1e-30f))
@@ -666,14 +779,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 sc.mis ? (is_quad ? mis_weight(pdf_quad, pdf_bsdf, sc.balance) : one) : one;
             const vf scale =
                 lit ? w / (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f))) : zero;
-            st(contrib_r, beta_r * fr * gather(sc.light_intensity, l3) * scale);
-            st(contrib_g, beta_g * fg * gather(sc.light_intensity, l3 + 1u) * scale);
-            st(contrib_b, beta_b * fb * gather(sc.light_intensity, l3 + 2u) * scale);
+            st(contrib_r, beta_r * fr * t.light_intensity[0](lrow) * scale);
+            st(contrib_g, beta_g * fg * t.light_intensity[1](lrow) * scale);
+            st(contrib_b, beta_b * fb * t.light_intensity[2](lrow) * scale);
             // A quad light's end is moved off the light towards the surface (its normal faces
             // the surface wherever cos_l > 0) by mist's margin times its error bound.
-            const vf eyx = gather(sc.quad_sample_error, q3),
-                     eyy = gather(sc.quad_sample_error, q3 + 1u),
-                     eyz = gather(sc.quad_sample_error, q3 + 2u);
+            const vf eyx = t.quad_error[0](qrow), eyy = t.quad_error[1](qrow),
+                     eyz = t.quad_error[2](qrow);
             const vf toff =
                 kSpawnErrorMargin * (vabs(nlx) * eyx + vabs(nly) * eyy + vabs(nlz) * eyz);
             const vf tx = yx + nlx * toff - ox, ty = yy + nly * toff - oy,
@@ -700,7 +812,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // f cos / pdf. Not after the last bounce; under NEE on, with nothing emissive but the
         // lights, the last bounce's ray could find nothing that counts and is not traced.
         const vi specular_lobe = sc.brdf_sampling ? (u_lobe < spec_p) : vi{};
-        const vi specular = specular_lobe & ~is_ggx;  // Phong's power-cosine lobe
+        const vi specular = specular_lobe & ~is_ggx & surface_hit;  // Phong's power-cosine lobe
         const vi ggx_specular = specular_lobe & is_ggx & surface_hit;
         vf sp, cp;
         sincos_2pi(u2, sp, cp);
@@ -784,8 +896,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         st(s.prev_x, px), st(s.prev_y, py), st(s.prev_z, pz);
         st(s.depth, depth - bounce);  // bounce is -1 where true
         st(s.camera, vi{});
-        alignas(32) int ends[kLanes];
-        st(ends, live & ~bounce);
+        const vi ends = live & ~bounce;
 
         // Shadow rays.
         int shadows = 0;
@@ -800,11 +911,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero_f));
             st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero_f));
         }
-        for (int k = 0; k < kLanes; ++k) {
-            if (!ends[k]) continue;
-            finish_sample(film, s, k, out);
-            s.pixel[k] = -1;
-        }
+        if (any(ends)) finish_samples(film, s, ends, out);
     }
     return out;
 }

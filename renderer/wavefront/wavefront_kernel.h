@@ -22,6 +22,7 @@ struct KernelScene {
     /// the quad lights' primitives 2k and 2k + 1 are light k).
     const uint32_t* geom_triangle_offset = nullptr;
     const int32_t* geom_kind = nullptr;
+    int geometry_count = 0;
     const uint32_t* triangle_vertices = nullptr;  ///< 3 global vertex indices per triangle
     const float* vertex_x = nullptr;
     const float* vertex_y = nullptr;
@@ -42,6 +43,7 @@ struct KernelScene {
     const int32_t* material_is_ggx = nullptr;
     const int32_t* material_reflects = nullptr;  ///< mist's Material::reflects(): not black
     const float* alpha = nullptr;
+    int material_count = 0;
     float eye[3], cam_u[3], cam_v[3], cam_w[3];
     float tan_half_x = 1, tan_half_y = 1;
     int width = 1, height = 1;

@@ -132,6 +132,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.rtc = scene.rtc_scene();
     k.geom_triangle_offset = m_geom_offset.data();
     k.geom_kind = m_geom_kind.data();
+    k.geometry_count = int(m_geom_kind.size());
     k.triangle_material = m_triangle_material.data();
     k.sphere_hit = sphere_hit_for_kernel;
     k.sphere_user = &scene;
@@ -142,6 +143,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.shininess = m_shininess.data(), k.specular_probability = m_spec_p.data();
     k.material_is_ggx = m_material_is_ggx.data(), k.alpha = m_alpha.data();
     k.material_reflects = m_material_reflects.data();
+    k.material_count = int(m_kd_r.size());
     const Camera& c = scene.camera;
     for (int i = 0; i < 3; ++i) {
         k.eye[i] = c.eye[i], k.cam_u[i] = c.u[i], k.cam_v[i] = c.v[i], k.cam_w[i] = c.w[i];
