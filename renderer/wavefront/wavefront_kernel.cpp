@@ -144,24 +144,20 @@ inline vf vlog2(vf x) {
     return __builtin_convertvector(e, vf) + ln_m * 1.44269504f;
 }
 
-/// 2^y: integer part into the exponent bits, 2^f = e^(f ln 2) for f in [0, 1) to degree 9
-/// (error under 2e-7); 0 below 2^-126 (flushed, as FTZ would).
+/// 2^y: the nearest integer n into the exponent bits, 2^f for f = y - n in [-1/2, 1/2] by
+/// its degree-5 Chebyshev interpolant (relative error under 1.1e-7); 0 below 2^-126 (flushed,
+/// as FTZ would).
 inline vf vexp2(vf y) {
     y = y < 127.0f ? y : vf{} + 127.0f;
     const vi under = y < -126.0f;
     y = under ? vf{} : y;
-    const vi i = __builtin_convertvector(y, vi);  // truncation
-    vi fl = __builtin_convertvector(i, vf) > y ? i - 1 : i;
-    const vf f = (y - __builtin_convertvector(fl, vf)) * 0.693147181f;
-    const vf p =
-        1.0f +
-        f * (1.0f +
-             f * (0.5f + f * (1.0f / 6 +
-                              f * (1.0f / 24 +
-                                   f * (1.0f / 120 + f * (1.0f / 720 + f * (1.0f / 5040 +
-                                                                            f * (1.0f / 40320 +
-                                                                                 f / 362880))))))));
-    const vf scale = vf((fl + 127) << 23);
+    const vf n = vf(_mm256_round_ps(__m256(y), _MM_FROUND_TO_NEAREST_INT | _MM_FROUND_NO_EXC));
+    const vf f = y - n;
+    const vf p = 1.0000000755f +
+                 f * (0.69314718803f +
+                      f * (0.24022107485f +
+                           f * (0.055503571142f + f * (0.0096760319183f + f * 0.0013390863363f))));
+    const vf scale = vf((__builtin_convertvector(n, vi) + 127) << 23);
     return under ? vf{} : p * scale;
 }
 
@@ -251,6 +247,69 @@ vi solid_angle_lanes(const Tables& t, vi mask, vu light, vf px, vf py, vf pz) {
              cz = pz - t.quad_centre[2](light);
     const vi near = (cx * cx + cy * cy + cz * cz) < t.quad_near_distance2(light);
     return mask & ((rule == int32_t(kSolidAngleAlways)) | (front & near));
+}
+
+/// A ray that found quad light emission: the hit (lanes light_hit, prim, u, v), the ray's
+/// direction, the vertex it left with the solid-angle pdf of its direction there, its depth and
+/// the path throughput.
+struct EmissionQuery {
+    vi light_hit;
+    vu prim;
+    vf u, v;
+    vf dx, dy, dz;
+    vf from_x, from_y, from_z, from_pdf;
+    vi depth;
+    vf beta_r, beta_g, beta_b;
+};
+struct Emission {
+    vf r, g, b;
+};
+
+/// The emission a ray found, times the throughput: counted at the camera and under NEE off,
+/// weighted against light sampling from the vertex it left under MIS, 0 under NEE on.
+__attribute__((always_inline)) inline Emission emission(const KernelScene& sc, const Tables& t,
+                                                        const EmissionQuery& q) {
+    const vf zero = vf{}, one = splat(1.0f);
+    const vu light = q.light_hit ? q.prim >> 1 : vu{};
+    const float pmf = 1.0f / float(sc.light_count);
+    const vf cx = t.light_position[0](light), cy = t.light_position[1](light),
+             cz = t.light_position[2](light);
+    const vf abx = t.quad_ab[0](light), aby = t.quad_ab[1](light), abz = t.quad_ab[2](light);
+    const vf acx = t.quad_ac[0](light), acy = t.quad_ac[1](light), acz = t.quad_ac[2](light);
+    const vf nlx = t.quad_normal[0](light), nly = t.quad_normal[1](light),
+             nlz = t.quad_normal[2](light);
+    // Triangles (a, b, c) and (a, c, d) of the quad a, a+ab, a+ab+ac, a+ac.
+    const vi odd = (q.prim & 1u) != 0;
+    const vf wab = odd ? q.u : q.u + q.v, wac = odd ? q.u + q.v : q.v;
+    const vf lx = cx + abx * wab + acx * wac, ly = cy + aby * wab + acy * wac,
+             lz = cz + abz * wab + acz * wac;
+    const vi front = (q.dx * nlx + q.dy * nly + q.dz * nlz) < 0;
+    const vf qx = lx - q.from_x, qy = ly - q.from_y, qz = lz - q.from_z;
+    const vf dist2 = qx * qx + qy * qy + qz * qz;
+    const vf cos_l = -(qx * nlx + qy * nly + qz * nlz) / vsqrt(vmax(dist2, splat(1e-30f)));
+    const vf area = t.quad_area(light);
+    vf pdf_light =
+        ((cos_l > 0) & (dist2 > 0)) ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area) : zero;
+    if (sc.mis) {
+        // Where light sampling from the vertex before would have been by solid angle.
+        const vi near = solid_angle_lanes(t, q.light_hit & front & (q.depth > 0) & (pdf_light > 0),
+                                          light, q.from_x, q.from_y, q.from_z);
+        if (any(near)) {
+            for (int k = 0; k < kLanes; ++k) {
+                if (!near[k]) continue;
+                const float from[3] = {q.from_x[k], q.from_y[k], q.from_z[k]};
+                const float omega =
+                    sc.quad_solid_angle(sc.light_user, int(light[k]), from, nullptr);
+                if (omega > 0) pdf_light[k] = pmf / omega;
+            }
+        }
+    }
+    const vf w = q.depth == 0 || sc.nee_off ? one
+                 : sc.mis                   ? mis_weight(q.from_pdf, pdf_light, sc.balance)
+                                            : zero;
+    const vf e = (q.light_hit & front) ? w : zero;
+    return {q.beta_r * t.light_intensity[0](light) * e, q.beta_g * t.light_intensity[1](light) * e,
+            q.beta_b * t.light_intensity[2](light) * e};
 }
 
 /// The lanes' path state, structure of arrays.
@@ -343,13 +402,13 @@ void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     st(s.camera, fresh ? vi{} + 1 : ldi(s.camera));
 }
 
-/// Welford's update of one pixel (mist's PixelStats::add) with a valid sample.
+/// One valid sample into its pixel.
 inline void add_sample(PixelAccumulator& p, const float x[3]) {
     ++p.count;
     for (int c = 0; c < 3; ++c) {
-        const float delta = x[c] - p.mean[c];
-        p.mean[c] += delta / float(p.count);
-        p.m2[c] += delta * (x[c] - p.mean[c]);
+        const double v = double(x[c]);
+        p.sum[c] += v;
+        p.sum_sq[c] += v * v;
     }
 }
 
@@ -468,6 +527,9 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
     const int shadow_kind[kLanes] = {kRecordedShadow, kRecordedShadow, kRecordedShadow,
                                      kRecordedShadow, kRecordedShadow, kRecordedShadow,
                                      kRecordedShadow, kRecordedShadow};
+    const int bounce_kind[kLanes] = {kRecordedBounce, kRecordedBounce, kRecordedBounce,
+                                     kRecordedBounce, kRecordedBounce, kRecordedBounce,
+                                     kRecordedBounce, kRecordedBounce};
     RTCIntersectContext context;
     init_context(context);
     const Tables t(sc);
@@ -564,54 +626,12 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         const vf beta_r = ldf(s.beta_r), beta_g = ldf(s.beta_g), beta_b = ldf(s.beta_b);
         const float pmf = 1.0f / float(sc.light_count);
 
-        // Emission of a quad light that this ray hit: counted at the camera and under NEE off,
-        // weighted against light sampling under MIS, 0 under NEE on. The light's surface
-        // reflects nothing.
         {
-            const vu light = light_hit ? prim >> 1 : zero_u;
-            const vf cx = t.light_position[0](light), cy = t.light_position[1](light),
-                     cz = t.light_position[2](light);
-            const vf abx = t.quad_ab[0](light), aby = t.quad_ab[1](light),
-                     abz = t.quad_ab[2](light);
-            const vf acx = t.quad_ac[0](light), acy = t.quad_ac[1](light),
-                     acz = t.quad_ac[2](light);
-            const vf nlx = t.quad_normal[0](light), nly = t.quad_normal[1](light),
-                     nlz = t.quad_normal[2](light);
-            // Triangles (a, b, c) and (a, c, d) of the quad a, a+ab, a+ab+ac, a+ac.
-            const vi odd = (prim & 1u) != 0;
-            const vf wab = odd ? u : u + v, wac = odd ? u + v : v;
-            const vf lx = cx + abx * wab + acx * wac, ly = cy + aby * wab + acy * wac,
-                     lz = cz + abz * wab + acz * wac;
-            const vi front = (dx * nlx + dy * nly + dz * nlz) < 0;
-            const vf qx = lx - ldf(s.prev_x), qy = ly - ldf(s.prev_y), qz = lz - ldf(s.prev_z);
-            const vf dist2 = qx * qx + qy * qy + qz * qz;
-            const vf cos_l = -(qx * nlx + qy * nly + qz * nlz) / vsqrt(vmax(dist2, splat(1e-30f)));
-            const vf area = t.quad_area(light);
-            vf pdf_light = ((cos_l > 0) & (dist2 > 0))
-                               ? pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area)
-                               : zero;
-            if (sc.mis) {
-                // Where light sampling from the vertex before would have been by solid angle.
-                const vf qx0 = ldf(s.prev_x), qy0 = ldf(s.prev_y), qz0 = ldf(s.prev_z);
-                const vi near = solid_angle_lanes(
-                    t, light_hit & front & (depth > 0) & (pdf_light > 0), light, qx0, qy0, qz0);
-                if (any(near)) {
-                    for (int k = 0; k < kLanes; ++k) {
-                        if (!near[k]) continue;
-                        const float q[3] = {qx0[k], qy0[k], qz0[k]};
-                        const float omega =
-                            sc.quad_solid_angle(sc.light_user, int(light[k]), q, nullptr);
-                        if (omega > 0) pdf_light[k] = pmf / omega;
-                    }
-                }
-            }
-            const vf w = depth == 0 || sc.nee_off ? one
-                         : sc.mis ? mis_weight(ldf(s.prev_pdf), pdf_light, sc.balance)
-                                  : zero;
-            const vf e = (light_hit & front) ? w : zero;
-            st(s.l_r, ldf(s.l_r) + beta_r * t.light_intensity[0](light) * e);
-            st(s.l_g, ldf(s.l_g) + beta_g * t.light_intensity[1](light) * e);
-            st(s.l_b, ldf(s.l_b) + beta_b * t.light_intensity[2](light) * e);
+            const Emission e =
+                emission(sc, t,
+                         {light_hit, prim, u, v, dx, dy, dz, ldf(s.prev_x), ldf(s.prev_y),
+                          ldf(s.prev_z), ldf(s.prev_pdf), depth, beta_r, beta_g, beta_b});
+            st(s.l_r, ldf(s.l_r) + e.r), st(s.l_g, ldf(s.l_g) + e.g), st(s.l_b, ldf(s.l_b) + e.b);
         }
 
         // The geometric normal, unit, turned towards the viewer.
@@ -911,7 +931,39 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero_f));
             st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero_f));
         }
-        if (any(ends)) finish_samples(film, s, ends, out);
+
+        // A bounce whose ray is its path's last (traced under MIS and NEE off only) can find
+        // nothing but emission: traced now, its lane's path ends in this round, instead of
+        // taking a round of full shading for that alone (the same estimator, the same rays).
+        const vi last = bounce & (depth + 1 >= sc.max_bounces);
+        vi path_ends = ends;
+        if (any(last)) {
+            alignas(32) int last_valid[kLanes];
+            st(last_valid, last);
+            st(rh.ray.org_x, ox), st(rh.ray.org_y, oy), st(rh.ray.org_z, oz);
+            st(rh.ray.dir_x, nx), st(rh.ray.dir_y, ny), st(rh.ray.dir_z, nz);
+            st(rh.ray.tnear, zero), st(rh.ray.tfar, splat(kInfinity)), st(rh.ray.time, zero);
+            st(rh.ray.mask, vu{} + 0xffffffffu), st(rh.ray.id, zero_u), st(rh.ray.flags, zero_u);
+            st(rh.hit.geomID, vu{} + RTC_INVALID_GEOMETRY_ID);
+            st(rh.hit.instID[0], vu{} + RTC_INVALID_GEOMETRY_ID);
+            record_rays(record, rh.ray, last_valid, bounce_kind);
+            intersect(sc, last_valid, context, rh);
+            out.rays += uint64_t(__builtin_popcount(unsigned(_mm256_movemask_ps(__m256(last)))));
+            const vi found = last & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
+            const vu found_geom = found ? ldu(rh.hit.geomID) : zero_u;
+            const vi found_light =
+                found & (t.geom_kind.as_int(found_geom) == int32_t(kGeometryQuadLights));
+            const Emission e = emission(
+                sc, t,
+                {found_light, found_light ? ldu(rh.hit.primID) : zero_u,
+                 found_light ? ldf(rh.hit.u) : zero, found_light ? ldf(rh.hit.v) : zero, nx, ny, nz,
+                 px, py, pz, pdf_dir, depth + 1, beta_r * wr, beta_g * wg, beta_b * wb});
+            st(s.l_r, ldf(s.l_r) + (found_light ? e.r : zero));
+            st(s.l_g, ldf(s.l_g) + (found_light ? e.g : zero));
+            st(s.l_b, ldf(s.l_b) + (found_light ? e.b : zero));
+            path_ends |= last;
+        }
+        if (any(path_ends)) finish_samples(film, s, path_ends, out);
     }
     return out;
 }

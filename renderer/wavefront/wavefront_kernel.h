@@ -91,11 +91,14 @@ struct KernelScene {
     bool single_rays = false;
 };
 
-/// Per-pixel running mean and M2 (Welford), laid out as mist's PixelStats.
+/// Per-pixel sample count, sum and sum of squares, in double: an update is three adds and
+/// three fused multiply-adds, with no division in the chain of one pixel's updates (the lanes
+/// of a packet mostly hold samples of the same pixel). wavefront_render.cpp turns them into
+/// mist's mean and M2.
 struct PixelAccumulator {
     uint32_t count;
-    float mean[3];
-    float m2[3];
+    double sum[3];
+    double sum_sq[3];
 };
 
 enum GeometryKindCode : int32_t {

@@ -24,6 +24,20 @@ PassStats pass_stats(const wf::TileResult& r, int width) {
     return out;
 }
 
+/// A pixel's sums as mist's mean and M2 (M2 = sum of squares - sum * mean, in double: its
+/// rounding error is about 1e-16 of the sum of squares).
+PixelStats pixel_stats(const wf::PixelAccumulator& a) {
+    PixelStats p;
+    p.count = a.count;
+    if (a.count == 0) return p;
+    for (int c = 0; c < 3; ++c) {
+        const double mean = a.sum[c] / double(a.count);
+        p.mean[c] = float(mean);
+        p.m2[c] = float(std::max(0.0, a.sum_sq[c] - a.sum[c] * mean));
+    }
+    return p;
+}
+
 /// Every ray of a tile, up to 2 per bounce plus the camera ray per sample, or the first 2^18
 /// of them where roulette allows very long paths.
 size_t record_capacity(const wf::KernelScene& k, const wf::TileRequest& t) {
@@ -86,11 +100,7 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
             for (int y = req.y0; y < req.y1; ++y)
                 for (int x = req.x0; x < req.x1; ++x) {
                     const wf::PixelAccumulator& a = tile_film[(y - req.y0) * tile_w + (x - req.x0)];
-                    PixelStats p;
-                    p.count = a.count;
-                    p.mean = {a.mean[0], a.mean[1], a.mean[2]};
-                    p.m2 = {a.m2[0], a.m2[1], a.m2[2]};
-                    film.pixel(x, y).merge(p);
+                    film.pixel(x, y).merge(pixel_stats(a));
                 }
             for (size_t i = 0; log && i < record.size; ++i)
                 log->add(buffer[i], kinds[i] == wf::kRecordedShadow ? LoggedRayKind::Occlusion
