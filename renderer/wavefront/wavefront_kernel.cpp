@@ -374,7 +374,11 @@ class SampleCursor {
 /// (mist's Camera::generate_ray, jittered by dimensions 0 and 1), an empty path.
 void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     const vu pixel = ldu(reinterpret_cast<const unsigned*>(s.pixel)), sample = ldu(s.sample);
-    const vu key = hash32(hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u)) + sample);
+    // The sample index is hashed before it meets the pixel's base: with base + sample, two
+    // pixels whose bases differ by less than the spp shared a run of samples (about 3 pixel
+    // pairs of a 144 x 96 image at 64 spp).
+    const vu base = hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u));
+    const vu key = hash32(base ^ hash32(sample + 0x632be5abu));
     const vi centre = sc.centered_first_sample ? sample == 0u : vi{};
     const vf x = px + (centre ? splat(0.5f) : to_unit(hash32(key)));
     const vf y = py + (centre ? splat(0.5f) : to_unit(hash32(key + 0x9e3779b9u)));
