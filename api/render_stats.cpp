@@ -16,7 +16,7 @@ nlohmann::json render_stats_json(const RenderResult& r, const Film& film, const 
     nlohmann::json kernel = nullptr, fallback = nullptr;
     if (settings.integrator == IntegratorKind::PathTracer) {
         kernel = settings.kernel == KernelChoice::General ? "general" : "specialized";
-        if (settings.kernel == KernelChoice::Wavefront) {
+        if (settings.kernel == KernelChoice::Auto || settings.kernel == KernelChoice::Wavefront) {
             const std::string why = wavefront_fallback_reason(scene, settings);
             if (why.empty())
                 kernel = "wavefront";

@@ -35,7 +35,8 @@ constexpr EnumName<MisHeuristic> kHeuristics[] = {{"balance", MisHeuristic::Bala
 constexpr EnumName<SamplerKind> kSamplers[] = {{"centered", SamplerKind::Centered},
                                                {"independent", SamplerKind::Independent},
                                                {"sobol", SamplerKind::Sobol}};
-constexpr EnumName<KernelChoice> kKernels[] = {{"specialized", KernelChoice::Specialized},
+constexpr EnumName<KernelChoice> kKernels[] = {{"auto", KernelChoice::Auto},
+                                               {"specialized", KernelChoice::Specialized},
                                                {"general", KernelChoice::General},
                                                {"wavefront", KernelChoice::Wavefront}};
 constexpr EnumName<LightSelection> kLightSelections[] = {{"uniform", LightSelection::Uniform},

@@ -157,6 +157,7 @@ PassStats run_pass(const TileArgs& a) {
                                            a.sample_count, a.control, a.active, a.logs);
         case IntegratorKind::PathTracer:
             switch (a.settings.kernel) {
+                case KernelChoice::Auto:
                 case KernelChoice::Wavefront:
                     if (wavefront_fallback_reason(a.scene, a.settings).empty())
                         return render_pass_wavefront(a.scene, a.settings, a.film, a.first_sample,

@@ -20,13 +20,15 @@ enum class SamplerKind : uint8_t { Centered, Independent, Sobol };
 /// How NEE with one light sample picks the light.
 enum class LightSelection : uint8_t { Uniform, Power };
 
-/// Which path-tracer kernel runs: one compiled for the scene's features and the settings
-/// (renderer/render.cpp), or the general one that decides everything per vertex
-/// at run time (the two give the same image; `general` exists to measure the difference), or
-/// the wavefront kernel (renderer/wavefront/): 8 paths at a time per thread in AVX2, their rays
-/// as packets, with its own random numbers, so its image agrees with theirs within noise only.
-/// Where the wavefront kernel cannot run (wavefront_fallback_reason()), the specialised one does.
-enum class KernelChoice : uint8_t { Specialized, General, Wavefront };
+/// Which path-tracer kernel runs: the wavefront kernel (renderer/wavefront/: 8 paths at a time
+/// per thread in AVX2, their rays as packets, with its own random numbers), or one compiled for
+/// the scene's features and the settings (renderer/render.cpp), or the general one that decides
+/// everything per vertex at run time (the same image as the specialised one; `general` exists
+/// to measure the difference). The wavefront's image agrees with theirs within noise only.
+/// `Auto` (the default) and `Wavefront` both run the wavefront kernel where it can run
+/// (wavefront_fallback_reason()) and the specialised one elsewhere; only `Wavefront` makes
+/// `mist render` say why on stderr.
+enum class KernelChoice : uint8_t { Auto, Specialized, General, Wavefront };
 
 /// Hard cap on path length when max_depth = -1 and Russian roulette is off.
 inline constexpr int kMaxPathBounces = 1024;
@@ -54,7 +56,7 @@ struct RenderSettings {
     /// > 0: adaptive sampling (renderer/adaptive.h): a pixel stops taking samples once its
     /// estimated relative error sqrt(relMSE) is at most this; 0 = every pixel gets every sample.
     float target_error = 0;
-    KernelChoice kernel = KernelChoice::Specialized;
+    KernelChoice kernel = KernelChoice::Auto;
 };
 
 }  // namespace mist

@@ -1,11 +1,11 @@
 // An LD_PRELOAD library that sits between a renderer and libembree3. It counts every ray the
 // renderer traces through Embree's C API (rtcIntersect1, rtcOccluded1, and the lanes of
-// rtcIntersect8) and, with MIST_RAY_SHIM_RECORD=N, keeps N rays of each rendering thread and
-// replays them through the same scene, with the same context, in a loop that does nothing else:
-// Embree alone on that renderer's own ray distribution, as `mist bench` measures it for mist. The
-// ratio of the two (renderer rays/s over replay rays/s) is issue 6's "close to the hardware limit"
-// figure, measured the same way for any renderer that calls Embree's C API: mist and Embree's own
-// tutorial path tracer.
+// rtcIntersect8 and rtcOccluded8) and, with MIST_RAY_SHIM_RECORD=N, keeps N rays of each rendering
+// thread and replays them through the same scene, with the same context, in a loop that does
+// nothing else: Embree alone on that renderer's own ray distribution, as `mist bench` measures it
+// for mist. The ratio of the two (renderer rays/s over replay rays/s) is issue 6's "close to the
+// hardware limit" figure, measured the same way for any renderer that calls Embree's C API: mist
+// and Embree's own tutorial path tracer.
 //
 // Environment:
 //   MIST_RAY_SHIM_OUT     file for the JSON report written at exit (default: standard error)
@@ -59,6 +59,7 @@ struct EmbreeFunctions {
     decltype(&rtcIntersect1) intersect1 = next_symbol<decltype(intersect1)>("rtcIntersect1");
     decltype(&rtcOccluded1) occluded1 = next_symbol<decltype(occluded1)>("rtcOccluded1");
     decltype(&rtcIntersect8) intersect8 = next_symbol<decltype(intersect8)>("rtcIntersect8");
+    decltype(&rtcOccluded8) occluded8 = next_symbol<decltype(occluded8)>("rtcOccluded8");
     decltype(&rtcIntersect1M) intersect1m = next_symbol<decltype(intersect1m)>("rtcIntersect1M");
     decltype(&rtcOccluded1M) occluded1m = next_symbol<decltype(occluded1m)>("rtcOccluded1M");
     decltype(&rtcReleaseScene) release_scene =
@@ -91,6 +92,8 @@ struct alignas(64) ThreadCounts {
     std::atomic<std::uint64_t> occluded{0};
     std::atomic<std::uint64_t> packets{0};
     std::atomic<std::uint64_t> packet_lanes{0};
+    std::atomic<std::uint64_t> occluded_packets{0};
+    std::atomic<std::uint64_t> occluded_packet_lanes{0};
 };
 
 constexpr int kMaxThreads = 256;
@@ -101,13 +104,13 @@ void bump(std::atomic<std::uint64_t>& counter, std::uint64_t by = 1) {
     counter.store(counter.load(std::memory_order_relaxed) + by, std::memory_order_relaxed);
 }
 
-enum class Kind : std::uint8_t { Intersect, Occluded, Packet };
+enum class Kind : std::uint8_t { Intersect, Occluded, Packet, OccludedPacket };
 
 struct RecordedCall {
     Kind kind;
     RTCScene scene;
     RTCIntersectContext context;
-    std::uint32_t index;  ///< into rays (Intersect, Occluded) or packets (Packet)
+    std::uint32_t index;  ///< into rays (Intersect, Occluded), packets or occluded packets
 };
 
 struct RecordedPacket {
@@ -115,9 +118,18 @@ struct RecordedPacket {
     RTCRayHit8 rays;
 };
 
+struct RecordedOccludedPacket {
+    std::array<int, 8> valid;
+    RTCRay8 rays;
+};
+
 struct ReplayResult {
     int thread = 0;
     std::uint64_t intersect = 0, occluded = 0, packets = 0, packet_lanes = 0;
+    std::uint64_t occluded_packets = 0, occluded_packet_lanes = 0;
+    std::uint64_t rays() const {
+        return intersect + occluded + packet_lanes + occluded_packet_lanes;
+    }
     double best_seconds = 0.0;
     double best_stream_seconds = 0.0;  ///< 0: no stream replay
 };
@@ -176,6 +188,20 @@ class Recording {
             std::memory_order_release);
     }
 
+    void add_occluded_packet(const int* valid, RTCScene scene, const RTCIntersectContext* context,
+                             const RTCRay8& rays, int lanes) {
+        if (!m_calls.empty() && scene != m_calls.front().scene) return;  // one scene per recording
+        RecordedOccludedPacket packet{};
+        std::copy(valid, valid + 8, packet.valid.begin());
+        packet.rays = rays;
+        m_calls.push_back({Kind::OccludedPacket, scene, *context,
+                           static_cast<std::uint32_t>(m_occluded_packets.size())});
+        m_occluded_packets.push_back(packet);
+        m_ray_count.store(
+            m_ray_count.load(std::memory_order_relaxed) + static_cast<std::size_t>(lanes),
+            std::memory_order_release);
+    }
+
     ReplayResult summary() const {
         ReplayResult result;
         result.thread = m_thread;
@@ -186,6 +212,11 @@ class Recording {
                 ++result.packets;
                 for (int valid : m_packets[call.index].valid)
                     result.packet_lanes += valid != 0 ? 1 : 0;
+            }
+            if (call.kind == Kind::OccludedPacket) {
+                ++result.occluded_packets;
+                for (int valid : m_occluded_packets[call.index].valid)
+                    result.occluded_packet_lanes += valid != 0 ? 1 : 0;
             }
         }
         return result;
@@ -209,8 +240,10 @@ class Recording {
                 RTCRay ray = m_rays[call.index];
                 real.occluded1(call.scene, &context, &ray);
                 checksum += ray.tfar < 0.0f ? 1u : 0u;
-            } else {
+            } else if (call.kind == Kind::Packet) {
                 checksum += replay_packet(call, &context);
+            } else {
+                checksum += replay_occluded_packet(call, &context);
             }
         }
         const auto stop = std::chrono::steady_clock::now();
@@ -220,7 +253,7 @@ class Recording {
 
     /// The recording again with its single rays in streams of up to `stream` rays per call, each
     /// kind (closest hit, shadow) in its recorded order, the context of a stream's first ray for
-    /// all of it; packets as recorded. Returns the wall seconds.
+    /// all of it; packets (closest hit and shadow) as recorded. Returns the wall seconds.
     double replay_streams_once(std::size_t stream) {
         const EmbreeFunctions& real = embree();
         std::vector<RTCRayHit> hits(stream);
@@ -228,15 +261,18 @@ class Recording {
         alignas(64) float scratch[16] = {};
         unsigned checksum = 0;
         const auto start = std::chrono::steady_clock::now();
-        for (const Kind kind : {Kind::Packet, Kind::Intersect, Kind::Occluded}) {
+        for (const Kind kind :
+             {Kind::Packet, Kind::OccludedPacket, Kind::Intersect, Kind::Occluded}) {
             std::size_t i = 0;
             while (i < m_calls.size()) {
                 while (i < m_calls.size() && m_calls[i].kind != kind) ++i;
                 if (i == m_calls.size()) break;
                 const RecordedCall& first = m_calls[i];
                 ExtendedContext extended{first.context, scratch};
-                if (kind == Kind::Packet) {
-                    checksum += replay_packet(first, &extended.context);
+                if (kind == Kind::Packet || kind == Kind::OccludedPacket) {
+                    checksum += kind == Kind::Packet
+                                    ? replay_packet(first, &extended.context)
+                                    : replay_occluded_packet(first, &extended.context);
                     ++i;
                     continue;
                 }
@@ -272,6 +308,7 @@ class Recording {
         std::vector<RecordedCall>().swap(m_calls);
         std::vector<RTCRay>().swap(m_rays);
         std::vector<RecordedPacket>().swap(m_packets);
+        std::vector<RecordedOccludedPacket>().swap(m_occluded_packets);
     }
 
   private:
@@ -286,6 +323,13 @@ class Recording {
         return packet.rays.hit.geomID[0];
     }
 
+    /// One recorded rtcOccluded8 packet traced again; returns an occlusion for the checksum.
+    unsigned replay_occluded_packet(const RecordedCall& call, RTCIntersectContext* context) const {
+        RecordedOccludedPacket packet = m_occluded_packets[call.index];
+        embree().occluded8(packet.valid.data(), call.scene, context, &packet.rays);
+        return packet.rays.tfar[0] < 0.0f ? 1u : 0u;
+    }
+
     int m_thread;
     std::size_t m_skip;
     std::size_t m_skipped = 0;
@@ -295,6 +339,7 @@ class Recording {
     std::vector<RecordedCall> m_calls;
     std::vector<RTCRay> m_rays;
     std::vector<RecordedPacket> m_packets;
+    std::vector<RecordedOccludedPacket> m_occluded_packets;
 };
 
 // Recordings outlive their threads (a renderer may end its worker threads before it releases the
@@ -365,42 +410,47 @@ void replay_recordings_of(RTCScene scene) {
 }
 
 std::string report_json() {
-    std::uint64_t intersect = 0, occluded = 0, packets = 0, lanes = 0;
+    ReplayResult total;  // the counts of every thread (no replay figures)
     const int threads = std::min(g_thread_count.load(), kMaxThreads);
     for (int t = 0; t < threads; ++t) {
-        intersect += g_counts[t].intersect.load(std::memory_order_relaxed);
-        occluded += g_counts[t].occluded.load(std::memory_order_relaxed);
-        packets += g_counts[t].packets.load(std::memory_order_relaxed);
-        lanes += g_counts[t].packet_lanes.load(std::memory_order_relaxed);
+        total.intersect += g_counts[t].intersect.load(std::memory_order_relaxed);
+        total.occluded += g_counts[t].occluded.load(std::memory_order_relaxed);
+        total.packets += g_counts[t].packets.load(std::memory_order_relaxed);
+        total.packet_lanes += g_counts[t].packet_lanes.load(std::memory_order_relaxed);
+        total.occluded_packets += g_counts[t].occluded_packets.load(std::memory_order_relaxed);
+        total.occluded_packet_lanes +=
+            g_counts[t].occluded_packet_lanes.load(std::memory_order_relaxed);
     }
-    char buffer[512];
-    std::snprintf(buffer, sizeof buffer,
-                  "{\"threads\": %d, \"intersect\": %llu, \"occluded\": %llu, \"packets\": %llu, "
-                  "\"packet_lanes\": %llu, \"rays\": %llu, \"replay\": [",
-                  threads, static_cast<unsigned long long>(intersect),
-                  static_cast<unsigned long long>(occluded),
-                  static_cast<unsigned long long>(packets), static_cast<unsigned long long>(lanes),
-                  static_cast<unsigned long long>(intersect + occluded + lanes));
-    std::string json = buffer;
+    auto counts = [](const ReplayResult& r) {
+        char buffer[384];
+        std::snprintf(buffer, sizeof buffer,
+                      "\"intersect\": %llu, \"occluded\": %llu, \"packets\": %llu, "
+                      "\"packet_lanes\": %llu, \"occluded_packets\": %llu, "
+                      "\"occluded_packet_lanes\": %llu, \"rays\": %llu",
+                      static_cast<unsigned long long>(r.intersect),
+                      static_cast<unsigned long long>(r.occluded),
+                      static_cast<unsigned long long>(r.packets),
+                      static_cast<unsigned long long>(r.packet_lanes),
+                      static_cast<unsigned long long>(r.occluded_packets),
+                      static_cast<unsigned long long>(r.occluded_packet_lanes),
+                      static_cast<unsigned long long>(r.rays()));
+        return std::string(buffer);
+    };
+    std::string json =
+        "{\"threads\": " + std::to_string(threads) + ", " + counts(total) + ", \"replay\": [";
     std::lock_guard lock(g_results_mutex);
     for (std::size_t i = 0; i < g_results.size(); ++i) {
         const ReplayResult& r = g_results[i];
-        const std::uint64_t rays = r.intersect + r.occluded + r.packet_lanes;
-        std::snprintf(
-            buffer, sizeof buffer,
-            "%s{\"thread\": %d, \"intersect\": %llu, \"occluded\": %llu, \"packets\": %llu, "
-            "\"packet_lanes\": %llu, \"rays\": %llu, \"seconds\": %.6f, "
-            "\"mrays_per_second\": %.4f, \"stream_seconds\": %.6f, "
-            "\"stream_mrays_per_second\": %.4f}",
-            i == 0 ? "" : ", ", r.thread, static_cast<unsigned long long>(r.intersect),
-            static_cast<unsigned long long>(r.occluded), static_cast<unsigned long long>(r.packets),
-            static_cast<unsigned long long>(r.packet_lanes), static_cast<unsigned long long>(rays),
-            r.best_seconds,
-            r.best_seconds > 0.0 ? static_cast<double>(rays) / r.best_seconds * 1e-6 : 0.0,
-            r.best_stream_seconds,
-            r.best_stream_seconds > 0.0 ? static_cast<double>(rays) / r.best_stream_seconds * 1e-6
-                                        : 0.0);
-        json += buffer;
+        const double rays = static_cast<double>(r.rays());
+        char buffer[256];
+        std::snprintf(buffer, sizeof buffer,
+                      ", \"seconds\": %.6f, \"mrays_per_second\": %.4f, "
+                      "\"stream_seconds\": %.6f, \"stream_mrays_per_second\": %.4f}",
+                      r.best_seconds, r.best_seconds > 0.0 ? rays / r.best_seconds * 1e-6 : 0.0,
+                      r.best_stream_seconds,
+                      r.best_stream_seconds > 0.0 ? rays / r.best_stream_seconds * 1e-6 : 0.0);
+        json += std::string(i == 0 ? "" : ", ") + "{\"thread\": " + std::to_string(r.thread) +
+                ", " + counts(r) + buffer;
     }
     json += "]}\n";
     return json;
@@ -468,6 +518,21 @@ RTC_API void rtcIntersect8(const int* valid, RTCScene scene, RTCIntersectContext
         return;
     }
     embree().intersect8(valid, scene, context, rayhit);
+}
+
+RTC_API void rtcOccluded8(const int* valid, RTCScene scene, RTCIntersectContext* context,
+                          RTCRay8* ray) {
+    ThreadState& state = thread_state();
+    const int lanes = valid_lanes(valid);
+    bump(state.counts->occluded_packets);
+    bump(state.counts->occluded_packet_lanes, static_cast<std::uint64_t>(lanes));
+    if (state.recording->wants(static_cast<std::size_t>(lanes))) {
+        const RTCRay8 copy = *ray;
+        embree().occluded8(valid, scene, context, ray);
+        state.recording->add_occluded_packet(valid, scene, context, copy, lanes);
+        return;
+    }
+    embree().occluded8(valid, scene, context, ray);
 }
 
 /// The renderer is done with the scene: replay what was recorded on it while it still exists.

@@ -125,8 +125,10 @@ class Shim(unittest.TestCase):
         with open(stats) as f:
             mist_rays = json.load(f)["rays"]
         self.assertEqual(report["rays"], mist_rays)
-        self.assertEqual(report["rays"], report["intersect"] + report["occluded"] + report["packet_lanes"])
-        self.assertGreater(report["occluded"], 0)
+        self.assertEqual(report["rays"], report["intersect"] + report["occluded"] + report["packet_lanes"]
+                         + report["occluded_packet_lanes"])
+        # Shadow rays one by one (the specialised kernel) or as packets (the wavefront kernel).
+        self.assertGreater(report["occluded"] + report["occluded_packet_lanes"], 0)
         self.assertGreater(report["packets"], 0)
         self.assertEqual(report["replay"], [])
 
@@ -139,7 +141,8 @@ class Shim(unittest.TestCase):
             self.assertGreaterEqual(replay["rays"], 20000)
             self.assertLess(replay["rays"], 20000 + 8)
             self.assertEqual(replay["rays"],
-                             replay["intersect"] + replay["occluded"] + replay["packet_lanes"])
+                             replay["intersect"] + replay["occluded"] + replay["packet_lanes"]
+                             + replay["occluded_packet_lanes"])
             self.assertGreater(replay["seconds"], 0.0)
 
     def test_stream_replay_traces_the_same_recording(self):

@@ -87,10 +87,8 @@ inline vu gather(const uint32_t* base, vu index) {
 }
 
 /// Chris Wellons' lowbias32 integer hash (bias 0.17): a counter-based random number per
-/// (sample, dimension), which vectorises where PCG's 64-bit state would not. For one lane
-/// (uint32_t) or eight (vu).
-template <class U>
-inline U hash32(U x) {
+/// (sample, dimension), which vectorises where PCG's 64-bit state would not.
+inline vu hash32(vu x) {
     x ^= x >> 16;
     x *= 0x7feb352du;
     x ^= x >> 15;
@@ -98,11 +96,13 @@ inline U hash32(U x) {
     x ^= x >> 16;
     return x;
 }
-inline float to_unit(uint32_t x) {
-    return float(x >> 8) * (1.0f / 16777216.0f);
-}
 inline vf to_unit(vu x) {
     return __builtin_convertvector(vi(x >> 8), vf) * (1.0f / 16777216.0f);
+}
+
+/// Sample `key`'s random number in [0, 1) for dimension `dim`.
+inline vf uniform(vu key, vu dim) {
+    return to_unit(hash32(key + 0x9e3779b9u * dim));
 }
 
 /// sin and cos of 2 pi u for u in [0, 1): quadrant from 4u, odd and even Taylor polynomials on
@@ -380,8 +380,8 @@ void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     const vu base = hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u));
     const vu key = hash32(base ^ hash32(sample + 0x632be5abu));
     const vi centre = sc.centered_first_sample ? sample == 0u : vi{};
-    const vf x = px + (centre ? splat(0.5f) : to_unit(hash32(key)));
-    const vf y = py + (centre ? splat(0.5f) : to_unit(hash32(key + 0x9e3779b9u)));
+    const vf x = px + (centre ? splat(0.5f) : uniform(key, vu{}));
+    const vf y = py + (centre ? splat(0.5f) : uniform(key, vu{} + 1u));
     const float half_w = 0.5f * float(sc.width), half_h = 0.5f * float(sc.height);
     const vf a = sc.tan_half_x * (x - half_w) / half_w;
     const vf b = sc.tan_half_y * (half_h - y) / half_h;
@@ -735,13 +735,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         vu dim = ldu(s.dim);
         const vu key = ldu(s.key);
         vf u_light = zero;
-        if (sc.light_count > 1) u_light = to_unit(hash32(key + 0x9e3779b9u * dim)), dim += 1u;
-        const vf ul1 = to_unit(hash32(key + 0x9e3779b9u * dim));
-        const vf ul2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 1u)));
-        const vf u1 = to_unit(hash32(key + 0x9e3779b9u * (dim + 2u)));
-        const vf u2 = to_unit(hash32(key + 0x9e3779b9u * (dim + 3u)));
-        const vf u_lobe = to_unit(hash32(key + 0x9e3779b9u * (dim + 4u)));
-        const vf u_rr = to_unit(hash32(key + 0x9e3779b9u * (dim + 5u)));
+        if (sc.light_count > 1) u_light = uniform(key, dim), dim += 1u;
+        const vf ul1 = uniform(key, dim);
+        const vf ul2 = uniform(key, dim + 1u);
+        const vf u1 = uniform(key, dim + 2u);
+        const vf u2 = uniform(key, dim + 3u);
+        const vf u_lobe = uniform(key, dim + 4u);
+        const vf u_rr = uniform(key, dim + 5u);
         st(s.dim, dim + 6u);
 
         // NEE: one light picked uniformly; a point light's one sample or a quad light's area

@@ -187,7 +187,7 @@ TEST(ComparisonStrategies, PresetsOverrideTheSamplingSettings) {
     EXPECT_EQ(settings("mis-wavefront").nee, NeeMode::Mis);
     EXPECT_EQ(settings("mis-wavefront").mis_power, 2.0f);
     EXPECT_EQ(settings("mis-wavefront").kernel, KernelChoice::Wavefront);
-    EXPECT_EQ(settings("mis").kernel, KernelChoice::Specialized);
+    EXPECT_EQ(settings("mis").kernel, KernelChoice::Auto);  // the base settings' (default)
     EXPECT_EQ(strategy_preset_names().size(), 7u);
     EXPECT_FALSE(strategy_preset("bogus"));
 }

@@ -168,11 +168,12 @@ const std::vector<KeyCase>& key_cases() {
          "target_error: expected a finite number in [0, 100], got '"},
         {"kernel",
          SettingKind::Choice,
-         {{"general", [](S s) { return s.kernel == KernelChoice::General; }},
+         {{"auto", [](S s) { return s.kernel == KernelChoice::Auto; }},
+          {"general", [](S s) { return s.kernel == KernelChoice::General; }},
           {"specialized", [](S s) { return s.kernel == KernelChoice::Specialized; }},
           {"wavefront", [](S s) { return s.kernel == KernelChoice::Wavefront; }}},
          {"fast"},
-         "kernel: expected one of specialized, general, wavefront; got '"},
+         "kernel: expected one of auto, specialized, general, wavefront; got '"},
     };
     return cases;
 }

@@ -152,8 +152,31 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
     // A misspelt kernel is refused with the choices.
     r = render("--set kernel=wavefrnt", scratch("wavefront-bad.exr"));
     EXPECT_EQ(r.exit_code, 2) << r.output;
-    EXPECT_NE(r.output.find("expected one of specialized, general, wavefront"), std::string::npos)
+    EXPECT_NE(r.output.find("expected one of auto, specialized, general, wavefront"),
+              std::string::npos)
         << r.output;
+
+    // The default, kernel=auto: the same kernel, and the stats say why where it is not the
+    // wavefront, but nothing is printed (nobody asked for it).
+    const auto plain = [&](const std::string& extra) {
+        return run_mist("render " + q(scene) + " -o " + q(scratch("auto.exr")) + " --stats " +
+                        q(stats) + " --seed 3 --threads 1 " + extra);
+    };
+    r = plain("");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j["settings"]["kernel"], "auto");
+    EXPECT_EQ(j["kernel"], runs ? "wavefront" : "specialized");
+    EXPECT_TRUE(read_image(scratch("auto.exr")).pixels ==
+                read_image(scratch("wavefront1.exr")).pixels);
+    r = plain("--set sampler=sobol");
+    ASSERT_EQ(r.exit_code, 0) << r.output;
+    j = nlohmann::json::parse(std::ifstream(stats));
+    EXPECT_EQ(j["kernel"], "specialized");
+    if (runs) {
+        EXPECT_EQ(j["kernel_fallback"], "the sampler is sobol");
+    }
+    EXPECT_EQ(r.output.find("kernel=wavefront:"), std::string::npos) << r.output;
 }
 
 struct BadInputCase {

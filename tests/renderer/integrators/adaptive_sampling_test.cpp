@@ -79,7 +79,17 @@ TEST(AdaptiveSampling, StopsWhenEveryPixelMeetsTheTarget) {
             EXPECT_LE(std::sqrt(rel / 3), 0.1 * (1 + 1e-5)) << x << "," << y;
         }
     EXPECT_GE(least, kAdaptiveMinSpp);
-    EXPECT_EQ(most, r.result.spp_done);
+    // A pixel may stop before the last pass while its neighbours go on (the 3x3 rule), so the
+    // pixel with the most samples need not have taken every pass; every sample taken is in the
+    // film (none of this scene's is invalid).
+    EXPECT_LE(most, r.result.spp_done);
+    uint64_t in_film = 0;
+    for (int y = 0; y < 18; ++y)
+        for (int x = 0; x < 24; ++x) in_film += r.film.pixel(x, y).count;
+    EXPECT_EQ(
+        r.result.stats.invalid.nan + r.result.stats.invalid.inf + r.result.stats.invalid.negative,
+        0u);
+    EXPECT_EQ(in_film, r.result.stats.samples);
     EXPECT_GT(most, 4 * least);
     EXPECT_LT(r.result.stats.samples, uint64_t(most) * pixels);
 }

@@ -450,7 +450,7 @@ TEST(ConsistencyImage, WavefrontSameSeedIsBitIdenticalOnOneAndTwoThreads) {
     const Film other = render_in_arena(2, 8, wavefront);
     EXPECT_GT(differing_pixels(one, other), size_t(0.9 * one.width() * one.height()));
     // Its own random numbers: not the specialised kernel's image.
-    EXPECT_GT(differing_pixels(one, render_in_arena(2, 7)),
+    EXPECT_GT(differing_pixels(one, render_in_arena(2, 7, {{"kernel", "specialized"}})),
               size_t(0.9 * one.width() * one.height()));
 }
 

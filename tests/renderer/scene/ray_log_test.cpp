@@ -7,6 +7,7 @@
 #include "api/settings.h"
 #include "renderer/render.h"
 #include "renderer/scene/raw_throughput.h"
+#include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/small_scenes.h"
 
@@ -42,6 +43,7 @@ TEST(RayLog, HoldsEveryRayThePassTracesByKind) {
         SCOPED_TRACE(nee);
         RenderSettings settings = s.settings;
         settings.seed = 3;
+        settings.kernel = KernelChoice::Specialized;  // camera rays as packets (see below)
         apply_settings(settings, {{"nee", nee, "test"}});
         Film film(40, 24, false);
         const PassStats rendered = render_pass(*scene, settings, film, 0, 4);
@@ -73,6 +75,41 @@ TEST(RayLog, HoldsEveryRayThePassTracesByKind) {
         record_pass_rays(*scene, settings, 0, 4, half);
         ASSERT_EQ(half.tiles.size(), 3u);
         EXPECT_EQ(count_kinds(half).camera, (16u * 16u + 8u * 16u + 16u * 8u) * 4u);
+    }
+}
+
+// The wavefront kernel's rays are logged one by one (it traces 8 paths' rays at a time, not a
+// pixel's camera rays together): camera rays as single coherent rays.
+TEST(RayLog, HoldsEveryRayOfTheWavefrontKernelByKind) {
+    test::LoadedScene s =
+        test::load_test_text(test::small_box_test(40, 24, "integrator pathtracer\nmaxdepth 3\n"));
+    const auto scene = build_scene(s.desc);
+    RenderSettings settings = s.settings;
+    settings.seed = 3;
+    settings.kernel = KernelChoice::Wavefront;
+    if (!wavefront_fallback_reason(*scene, settings).empty())
+        GTEST_SKIP() << wavefront_fallback_reason(*scene, settings);
+    for (const char* nee : {"off", "on", "mis"}) {
+        SCOPED_TRACE(nee);
+        apply_settings(settings, {{"nee", nee, "test"}});
+        Film film(40, 24, false);
+        const PassStats rendered = render_pass(*scene, settings, film, 0, 4);
+        ASSERT_TRUE(rendered.wavefront);
+        PassRayLogs logs;
+        const PassStats recorded = record_pass_rays(*scene, settings, 0, 4, logs);
+        EXPECT_EQ(recorded.rays, rendered.rays);
+        EXPECT_EQ(logs.ray_count(), rendered.rays);
+        const KindCounts k = count_kinds(logs);
+        EXPECT_EQ(k.coherent, 40u * 24u * 4u);  // one camera ray per sample
+        EXPECT_EQ(k.packets, 0u);
+        EXPECT_GT(k.closest, 0u);
+        if (std::string(nee) == "off")
+            EXPECT_EQ(k.occlusion, 0u);
+        else
+            EXPECT_GT(k.occlusion, 0u);
+        const RayReplayResult replay = replay_rays(*scene, logs, 0);
+        EXPECT_EQ(replay.rays, logs.ray_count());
+        EXPECT_EQ(replay.occlusion_rays, k.occlusion);
     }
 }
 
