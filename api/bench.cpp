@@ -308,12 +308,16 @@ nlohmann::json levers_json(const BenchLevers& l) {
                         {"wavefront_seconds", nullptr},
                         {"wavefront_relmse", nullptr},
                         {"wavefront_speedup", nullptr},
+                        {"wavefront_one_thread_seconds", nullptr},
+                        {"wavefront_thread_scaling", nullptr},
                         {"wavefront_fallback", nullptr}};
     if (l.sobol_relmse) j["sobol_relmse"] = *l.sobol_relmse, j["sobol_gain"] = *l.sobol_gain;
     if (l.wavefront_speedup) {
         j["wavefront_seconds"] = *l.wavefront_seconds;
         j["wavefront_relmse"] = *l.wavefront_relmse;
         j["wavefront_speedup"] = *l.wavefront_speedup;
+        j["wavefront_one_thread_seconds"] = *l.wavefront_one_thread_seconds;
+        j["wavefront_thread_scaling"] = *l.wavefront_thread_scaling;
     } else {
         j["wavefront_fallback"] = l.wavefront_fallback;
     }
@@ -354,32 +358,39 @@ std::string bench_table(const BenchResult& r) {
     bool any_levers = false;
     for (const BenchScene& s : r.scenes) any_levers = any_levers || s.levers.has_value();
     if (!any_levers) return out;
-    std::snprintf(line, sizeof line, "\n%-16s %6s %11s %8s %10s %10s %10s %10s %10s %12s %8s\n",
-                  "levers (mis)", "spp", "specialized", "threads", "sobol", "adaptive", "late RR",
-                  "near light", "wavefront", "/raw (spec.)", "RSS MB");
+    std::snprintf(line, sizeof line,
+                  "\n%-16s %6s %11s %8s %10s %10s %10s %10s %10s %12s %10s %8s\n", "levers (mis)",
+                  "spp", "specialized", "threads", "sobol", "adaptive", "late RR", "near light",
+                  "wavefront", "threads (wf)", "/raw (mis)", "RSS MB");
     out += line;
     for (const BenchScene& s : r.scenes) {
         if (!s.levers) continue;
         const BenchLevers& l = *s.levers;
-        char sobol[32] = "-", wavefront[32] = "-";
+        char sobol[32] = "-", wavefront[32] = "-", wavefront_threads[32] = "-";
         if (l.sobol_gain) std::snprintf(sobol, sizeof sobol, "%.2fx", *l.sobol_gain);
-        if (l.wavefront_speedup)
+        if (l.wavefront_speedup) {
             std::snprintf(wavefront, sizeof wavefront, "%.2fx", *l.wavefront_speedup);
+            std::snprintf(wavefront_threads, sizeof wavefront_threads, "%.2fx",
+                          *l.wavefront_thread_scaling);
+        }
         double raw = 0;
         for (const BenchStrategy& b : s.strategies)
             if (b.name == "mis") raw = b.raw_ratio;
         std::snprintf(line, sizeof line,
-                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %10s %12.2f %8.0f\n",
+                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %10s %12s %10.2f %8.0f\n",
                       s.name.c_str(), l.spp, l.specialized_speedup, l.thread_scaling, sobol,
-                      l.adaptive_gain, l.rr_gain, l.light_gain, wavefront, raw, s.peak_rss_mb);
+                      l.adaptive_gain, l.rr_gain, l.light_gain, wavefront, wavefront_threads, raw,
+                      s.peak_rss_mb);
         out += line;
     }
     out +=
-        "(specialized: general kernel seconds / specialised; threads: 1 thread / all; sobol: "
+        "(specialized: general kernel seconds / specialised; threads: 1 thread / all, specialised "
+        "kernel; sobol: "
         "relMSE independent / sobol at equal spp; adaptive: relMSE uniform / adaptive at equal "
         "time; late RR: efficiency with rr_depth 3 / rr_depth 0 at equal spp; near light: "
         "efficiency with quad_light_sampling auto / area at equal spp; wavefront: specialised "
-        "kernel seconds / kernel=wavefront at equal spp, - where it falls back)\n";
+        "kernel seconds / kernel=wavefront at equal spp, - where it falls back; threads (wf): 1 "
+        "thread / all, wavefront kernel; /raw (mis): the mis row's, with the run's kernel)\n";
     return out;
 }
 

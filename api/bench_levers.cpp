@@ -115,6 +115,11 @@ BenchLevers measure_levers(const Scene& scene, const RenderSettings& mis, const 
         out.wavefront_seconds = w.result.seconds;
         out.wavefront_relmse = relmse(w.film, reference);
         out.wavefront_speedup = out.specialized_seconds / std::max(w.result.seconds, 1e-9);
+        one.execute([&] {
+            out.wavefront_one_thread_seconds = render(scene, wavefront, budget).result.seconds;
+        });
+        out.wavefront_thread_scaling =
+            *out.wavefront_one_thread_seconds / std::max(w.result.seconds, 1e-9);
     }
     return out;
 }

@@ -17,6 +17,8 @@
 //   wavefront_speedup   = seconds of the specialised kernel / the wavefront kernel (an image
 //                         that agrees within noise), at equal spp; absent where the wavefront
 //                         kernel falls back (wavefront_fallback, the reason)
+//   wavefront_thread_scaling = seconds of the wavefront kernel on 1 thread / on the bench's
+//                         threads (thread_scaling is the specialised kernel's); absent with it
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -40,6 +42,7 @@ struct BenchLevers {
     double rr_seconds = 0, rr_relmse = 0, rr_gain = 0;
     double area_light_seconds = 0, area_light_relmse = 0, light_gain = 0;
     std::optional<double> wavefront_seconds, wavefront_relmse, wavefront_speedup;
+    std::optional<double> wavefront_one_thread_seconds, wavefront_thread_scaling;
     std::string wavefront_fallback;
 };
 

@@ -79,6 +79,10 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     EXPECT_EQ(l["rr_depth"], 3);
     // The wavefront lever: its ratio, or the reason it fell back, never both or neither.
     EXPECT_NE(l["wavefront_speedup"].is_number(), l["wavefront_fallback"].is_string()) << l.dump();
+    EXPECT_EQ(l["wavefront_speedup"].is_number(), l["wavefront_thread_scaling"].is_number());
+    if (l["wavefront_thread_scaling"].is_number()) {
+        EXPECT_GT(l["wavefront_thread_scaling"].get<double>(), 0.0);
+    }
     if (l["wavefront_fallback"].is_string()) {
         EXPECT_FALSE(l["wavefront_fallback"].get<std::string>().empty());
     }
