@@ -28,10 +28,6 @@ constexpr float kSpawnErrorMargin = 16.0f;  // mist's, renderer/scene/ray.h
 constexpr float kShadowEpsilon = 1e-4f;     // mist's
 constexpr float kInfinity = __builtin_inff();
 
-inline float sqrtf_(float x) {
-    return __builtin_sqrtf(x);
-}
-
 // 8-lane vectors (GCC's vector extensions; may_alias so that they load from float[8] arrays).
 // Comparisons give vi masks (-1 or 0 per lane); `mask ? a : b` selects per lane.
 typedef float vf __attribute__((vector_size(32), __may_alias__));
@@ -375,8 +371,8 @@ class SampleCursor {
 void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     const vu pixel = ldu(reinterpret_cast<const unsigned*>(s.pixel)), sample = ldu(s.sample);
     // The sample index is hashed before it meets the pixel's base: with base + sample, two
-    // pixels whose bases differ by less than the spp shared a run of samples (about 3 pixel
-    // pairs of a 144 x 96 image at 64 spp).
+    // pixels whose bases differ by less than the spp shared a run of samples (expected: about 3
+    // pixel pairs of a 144 x 96 image at 64 spp).
     const vu base = hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u));
     const vu key = hash32(base ^ hash32(sample + 0x632be5abu));
     const vi centre = sc.centered_first_sample ? sample == 0u : vi{};
