@@ -245,6 +245,20 @@ vi solid_angle_lanes(const Tables& t, vi mask, vu light, vf px, vf py, vf pz) {
     return mask & ((rule == int32_t(kSolidAngleAlways)) | (front & near));
 }
 
+/// Quad lights' geometry per lane: the corner, the edges ab and ac, the emitting normal.
+struct QuadLanes {
+    vf cx, cy, cz, abx, aby, abz, acx, acy, acz, nx, ny, nz;
+};
+
+/// The quad lights of rows `quad` (the corner from the light table's rows `corner`, which for a
+/// quad light are the same: quad lights come first there).
+inline QuadLanes quad_lanes(const Tables& t, vu corner, vu quad) {
+    return {t.light_position[0](corner), t.light_position[1](corner), t.light_position[2](corner),
+            t.quad_ab[0](quad),          t.quad_ab[1](quad),          t.quad_ab[2](quad),
+            t.quad_ac[0](quad),          t.quad_ac[1](quad),          t.quad_ac[2](quad),
+            t.quad_normal[0](quad),      t.quad_normal[1](quad),      t.quad_normal[2](quad)};
+}
+
 /// A ray that found quad light emission: the hit (lanes light_hit, prim, u, v), the ray's
 /// direction, the vertex it left with the solid-angle pdf of its direction there, its depth and
 /// the path throughput.
@@ -268,12 +282,9 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
     const vf zero = vf{}, one = splat(1.0f);
     const vu light = q.light_hit ? q.prim >> 1 : vu{};
     const float pmf = 1.0f / float(sc.light_count);
-    const vf cx = t.light_position[0](light), cy = t.light_position[1](light),
-             cz = t.light_position[2](light);
-    const vf abx = t.quad_ab[0](light), aby = t.quad_ab[1](light), abz = t.quad_ab[2](light);
-    const vf acx = t.quad_ac[0](light), acy = t.quad_ac[1](light), acz = t.quad_ac[2](light);
-    const vf nlx = t.quad_normal[0](light), nly = t.quad_normal[1](light),
-             nlz = t.quad_normal[2](light);
+    const QuadLanes ql = quad_lanes(t, light, light);
+    const vf cx = ql.cx, cy = ql.cy, cz = ql.cz, abx = ql.abx, aby = ql.aby, abz = ql.abz;
+    const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny, nlz = ql.nz;
     // Triangles (a, b, c) and (a, c, d) of the quad a, a+ab, a+ab+ac, a+ac.
     const vi odd = (q.prim & 1u) != 0;
     const vf wab = odd ? q.u : q.u + q.v, wac = odd ? q.u + q.v : q.v;
@@ -504,6 +515,21 @@ void occluded(const KernelScene& sc, const int* valid, RTCIntersectContext& cont
     }
 }
 
+/// Every lane of `r` set to the ray (o, d) over [0, tfar], as Embree wants a fresh ray.
+inline void set_rays(RTCRay8& r, vf ox, vf oy, vf oz, vf dx, vf dy, vf dz, vf tfar) {
+    st(r.org_x, ox), st(r.org_y, oy), st(r.org_z, oz);
+    st(r.dir_x, dx), st(r.dir_y, dy), st(r.dir_z, dz);
+    st(r.tnear, vf{}), st(r.tfar, tfar), st(r.time, vf{});
+    st(r.mask, vu{} + 0xffffffffu), st(r.id, vu{}), st(r.flags, vu{});
+}
+
+/// Closest-hit rays (o, d) in every lane of `rh`, their hits cleared.
+inline void set_closest_rays(RTCRayHit8& rh, vf ox, vf oy, vf oz, vf dx, vf dy, vf dz) {
+    set_rays(rh.ray, ox, oy, oz, dx, dy, dz, splat(kInfinity));
+    st(rh.hit.geomID, vu{} + RTC_INVALID_GEOMETRY_ID);
+    st(rh.hit.instID[0], vu{} + RTC_INVALID_GEOMETRY_ID);
+}
+
 inline void init_context(RTCIntersectContext& c) {
     // rtcInitIntersectContext by hand: that inline function is not compiled in this file.
     c.flags = RTC_INTERSECT_CONTEXT_FLAG_INCOHERENT;
@@ -559,13 +585,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         for (int k = 0; k < kLanes; ++k) {
             valid[k] = s.pixel[k] >= 0 ? -1 : 0;
             kind[k] = s.camera[k] ? kRecordedCamera : kRecordedBounce;
-            rh.ray.org_x[k] = s.ox[k], rh.ray.org_y[k] = s.oy[k], rh.ray.org_z[k] = s.oz[k];
-            rh.ray.dir_x[k] = s.dx[k], rh.ray.dir_y[k] = s.dy[k], rh.ray.dir_z[k] = s.dz[k];
-            rh.ray.tnear[k] = 0, rh.ray.tfar[k] = kInfinity, rh.ray.time[k] = 0;
-            rh.ray.mask[k] = 0xffffffffu, rh.ray.id[k] = 0, rh.ray.flags[k] = 0;
-            rh.hit.geomID[k] = RTC_INVALID_GEOMETRY_ID;
-            rh.hit.instID[0][k] = RTC_INVALID_GEOMETRY_ID;
         }
+        set_closest_rays(rh, ldf(s.ox), ldf(s.oy), ldf(s.oz), ldf(s.dx), ldf(s.dy), ldf(s.dz));
         record_rays(record, rh.ray, valid, kind);
         intersect(sc, valid, context, rh);
         out.rays += uint64_t(active);
@@ -748,12 +769,12 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vi is_quad = l < sc.quad_light_count;
             const vu lrow = vu(l);
             const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
-            const vf lpx = t.light_position[0](lrow), lpy = t.light_position[1](lrow),
-                     lpz = t.light_position[2](lrow);
-            const vf abx = t.quad_ab[0](qrow), aby = t.quad_ab[1](qrow), abz = t.quad_ab[2](qrow);
-            const vf acx = t.quad_ac[0](qrow), acy = t.quad_ac[1](qrow), acz = t.quad_ac[2](qrow);
-            const vf nlx = t.quad_normal[0](qrow), nly = t.quad_normal[1](qrow),
-                     nlz = t.quad_normal[2](qrow);
+            // The point light's position, or the quad light's corner, edges and normal.
+            const QuadLanes ql = quad_lanes(t, lrow, qrow);
+            const vf lpx = ql.cx, lpy = ql.cy, lpz = ql.cz, abx = ql.abx, aby = ql.aby,
+                     abz = ql.abz;
+            const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny,
+                     nlz = ql.nz;
             // Where mist samples the quad light by solid angle, its own code warps (ul1, ul2).
             const vi wants_light =
                 reflects & (depth < sc.max_bounces) & (sc.nee_off ? vi{} : ~vi{});
@@ -819,12 +840,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             lit &= finite(ox) & finite(oy) & finite(oz) & finite(sdx) & finite(sdy) & finite(sdz) &
                    ((sdx * sdx + sdy * sdy + sdz * sdz) > 0) & ~(tfar < 0);
             st(shadow_valid, lit);
-            st(shadow.org_x, ox), st(shadow.org_y, oy), st(shadow.org_z, oz);
-            st(shadow.dir_x, sdx), st(shadow.dir_y, sdy), st(shadow.dir_z, sdz);
-            st(shadow.tnear, zero);
-            st(shadow.tfar, tfar);
-            st(shadow.time, zero);
-            st(shadow.mask, vu{} + 0xffffffffu), st(shadow.id, zero_u), st(shadow.flags, zero_u);
+            set_rays(shadow, ox, oy, oz, sdx, sdy, sdz, tfar);
         }
 
         // Bounce: a cosine sample around the normal, or (BSDF sampling, the specular lobe
@@ -940,12 +956,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         if (any(last)) {
             alignas(32) int last_valid[kLanes];
             st(last_valid, last);
-            st(rh.ray.org_x, ox), st(rh.ray.org_y, oy), st(rh.ray.org_z, oz);
-            st(rh.ray.dir_x, nx), st(rh.ray.dir_y, ny), st(rh.ray.dir_z, nz);
-            st(rh.ray.tnear, zero), st(rh.ray.tfar, splat(kInfinity)), st(rh.ray.time, zero);
-            st(rh.ray.mask, vu{} + 0xffffffffu), st(rh.ray.id, zero_u), st(rh.ray.flags, zero_u);
-            st(rh.hit.geomID, vu{} + RTC_INVALID_GEOMETRY_ID);
-            st(rh.hit.instID[0], vu{} + RTC_INVALID_GEOMETRY_ID);
+            set_closest_rays(rh, ox, oy, oz, nx, ny, nz);
             record_rays(record, rh.ray, last_valid, bounce_kind);
             intersect(sc, last_valid, context, rh);
             out.rays += uint64_t(__builtin_popcount(unsigned(_mm256_movemask_ps(__m256(last)))));
