@@ -26,7 +26,12 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
     std::vector<uint8_t> active;
     result.active_pixels = pixels;
     uint64_t samples_taken = 0;  // by this call, over all pixels
-    uint32_t pass_spp = 1;
+    // A resumed render (mist compare's segments, a checkpointed job) goes on growing its passes
+    // where an uninterrupted one would be: as many samples as the film holds. Starting again at
+    // 1 spp costs more than the pass count: a pass of few samples per pixel reloads each tile's
+    // part of the BVH for few rays (on the bench dragon a 1-spp pass costs 1.6x a sample of a
+    // 64-spp pass). Under a time budget the first pass stays at 1 spp, which measures the rate.
+    uint32_t pass_spp = timed ? 1u : std::clamp(budget.first_spp, 1u, kMaxPassSpp);
     Film scratch;
     while (result.spp_done < target) {
         if (adaptive) {

@@ -1,7 +1,8 @@
 #pragma once
 // A whole render as a sequence of passes: to a sample count, or until a time budget is spent.
-// Pass sizes grow (1, 2, 4, ... up to kMaxPassSpp) so that progress and previews come early;
-// under a time budget a pass is shrunk to what the measured sample rate says still fits.
+// Pass sizes grow (1, 2, 4, ... up to kMaxPassSpp) so that progress and previews come early (a
+// resumed render goes on from the size its film's samples reach); under a time budget a pass is
+// shrunk to what the measured sample rate says still fits.
 #include <cstdint>
 #include <functional>
 
