@@ -38,6 +38,10 @@ class LightSampler {
     bool empty() const { return m_pmf.empty(); }
     size_t size() const { return m_pmf.size(); }
     float pmf(uint32_t light) const { return m_pmf[light]; }
+    /// The alias table (for the wavefront kernel's own copy): bucket i keeps light i with
+    /// probability keep(i), else gives alias(i).
+    double keep(size_t bucket) const { return m_bucket[bucket].keep; }
+    uint32_t alias(size_t bucket) const { return m_bucket[bucket].alias; }
 
     /// Returns the chosen light for u in [0,1); lights of zero probability are never chosen.
     uint32_t sample(float u) const {

@@ -6,12 +6,12 @@
 //
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_scene.cpp
 // checks them): the same estimator (emission found by a ray, weighted against light sampling
-// under MIS; NEE to one light picked uniformly, point lights, quad lights sampled by area or,
-// where mist's rule says so, by solid angle through mist's own code; hemisphere, cosine or Phong
-// bounces with weight f cos / pdf; mist's roulette; under NEE on the last bounce's ray not traced),
-// the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through mist's own
-// sphere_hit), but its own random numbers (a counter hash per sample and dimension), so its
-// image agrees with mist's within noise, not bit for bit.
+// under MIS; NEE to one light picked uniformly or by power, point lights, quad lights sampled by
+// area or, where mist's rule says so, by solid angle through mist's own code; hemisphere, cosine or
+// Phong bounces with weight f cos / pdf; mist's roulette; under NEE on the last bounce's ray not
+// traced), the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through
+// mist's own sphere_hit), but its own random numbers (a counter hash per sample and dimension), so
+// its image agrees with mist's within noise, not bit for bit.
 #include "renderer/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
@@ -199,6 +199,7 @@ struct Tables {
     Column light_position[3], light_intensity[3], light_attenuation[3];
     Column quad_ab[3], quad_ac[3], quad_normal[3], quad_error[3], quad_centre[3];
     Column quad_area, quad_near_distance2, quad_rule;
+    Column light_pmf, light_keep, light_alias;  ///< by power only (KernelScene::light_pmf)
 
     explicit Tables(const KernelScene& sc) {
         const uint32_t g = uint32_t(sc.geometry_count), m = uint32_t(sc.material_count);
@@ -226,6 +227,26 @@ struct Tables {
         quad_area.init(sc.quad_area, q, 1, 0);
         quad_near_distance2.init(sc.quad_near_distance2, q, 1, 0);
         quad_rule.init(sc.quad_solid_angle_rule, q, 1, 0);
+        if (sc.light_pmf) {
+            light_pmf.init(sc.light_pmf, l, 1, 0), light_keep.init(sc.light_keep, l, 1, 0);
+            light_alias.init(sc.light_alias, l, 1, 0);
+        }
+    }
+
+    /// The probability that NEE picks light `light` (of the rows `light`).
+    vf pick_probability(const KernelScene& sc, vu light) const {
+        return sc.light_pmf ? light_pmf(light) : splat(1.0f / float(sc.light_count));
+    }
+    /// The light NEE picks for u in [0, 1): uniformly, or by power through the alias table
+    /// (bucket floor(n u); its own light where the fraction is under its keep probability).
+    vu pick_light(const KernelScene& sc, vf u) const {
+        const float n = float(sc.light_count);
+        vi bucket = __builtin_convertvector(u * n, vi);
+        bucket = bucket < sc.light_count - 1 ? bucket : vi{} + (sc.light_count - 1);
+        if (!sc.light_pmf) return vu(bucket);
+        const vf fraction = u * n - __builtin_convertvector(bucket, vf);
+        const vu b = vu(bucket);
+        return fraction < light_keep(b) ? b : vu(light_alias.as_int(b));
     }
 };
 
@@ -281,7 +302,7 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
                                                         const EmissionQuery& q) {
     const vf zero = vf{}, one = splat(1.0f);
     const vu light = q.light_hit ? q.prim >> 1 : vu{};
-    const float pmf = 1.0f / float(sc.light_count);
+    const vf pmf = t.pick_probability(sc, light);
     const QuadLanes ql = quad_lanes(t, light, light);
     const vf cx = ql.cx, cy = ql.cy, cz = ql.cz, abx = ql.abx, aby = ql.aby, abz = ql.abz;
     const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny, nlz = ql.nz;
@@ -307,7 +328,7 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
                 const float from[3] = {q.from_x[k], q.from_y[k], q.from_z[k]};
                 const float omega =
                     sc.quad_solid_angle(sc.light_user, int(light[k]), from, nullptr);
-                if (omega > 0) pdf_light[k] = pmf / omega;
+                if (omega > 0) pdf_light[k] = pmf[k] / omega;
             }
         }
     }
@@ -645,7 +666,6 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         }
         const vi depth = ldi(s.depth);
         const vf beta_r = ldf(s.beta_r), beta_g = ldf(s.beta_g), beta_b = ldf(s.beta_b);
-        const float pmf = 1.0f / float(sc.light_count);
 
         {
             const Emission e =
@@ -761,13 +781,14 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         const vf u_rr = uniform(key, dim + 5u);
         st(s.dim, dim + 6u);
 
-        // NEE: one light picked uniformly; a point light's one sample or a quad light's area
-        // sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards) does.
+        // NEE: one light picked uniformly or by power; a point light's one sample or a quad
+        // light's area sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards)
+        // does.
         {
-            vi l = __builtin_convertvector(u_light * float(sc.light_count), vi);
-            l = l < sc.light_count - 1 ? l : vi{} + (sc.light_count - 1);
+            const vu lrow = t.pick_light(sc, u_light);
+            const vi l = vi(lrow);
+            const vf pmf = t.pick_probability(sc, lrow);
             const vi is_quad = l < sc.quad_light_count;
-            const vu lrow = vu(l);
             const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
             // The point light's position, or the quad light's corner, edges and normal.
             const QuadLanes ql = quad_lanes(t, lrow, qrow);

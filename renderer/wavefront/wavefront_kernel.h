@@ -13,7 +13,8 @@ namespace mist_wavefront {
 
 /// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong,
 /// GGX and Lambert materials, point lights (the course's attenuation) and quad lights (sampled by
-/// area, or by solid angle through mist's own code where mist's rule says so), picked uniformly, a
+/// area, or by solid angle through mist's own code where mist's rule says so), picked uniformly
+/// or by power, a
 /// pinhole camera, NEE off, on or MIS (balance, or power with beta 2), hemisphere, cosine or BSDF
 /// bounces, Russian roulette, nothing emissive but the quad lights.
 struct KernelScene {
@@ -65,6 +66,12 @@ struct KernelScene {
     const int32_t* quad_solid_angle_rule = nullptr;
     const float* quad_centre = nullptr;
     const float* quad_near_distance2 = nullptr;
+    /// Light selection by power (mist's LightSampler, Walker's alias table): per light its
+    /// probability, and per bucket the probability of keeping its own light and the light it
+    /// gives the rest to. Null: lights picked uniformly.
+    const float* light_pmf = nullptr;
+    const float* light_keep = nullptr;
+    const uint32_t* light_alias = nullptr;
     /// mist's own solid-angle set-up of quad light `light` seen from `p`, called lane by lane
     /// where the rule above may apply: returns the solid angle sampled (0: sampled by area
     /// there) and, when `u` is not null, warps it to the sample's (ab, ac) coordinates.

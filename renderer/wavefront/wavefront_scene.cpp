@@ -41,8 +41,6 @@ std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
     if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
         return "the power heuristic's exponent is not 2";
     if (s.light_samples != 1) return "light_samples is not 1";
-    if (s.light_selection != LightSelection::Uniform && scene.lights.size() > 1)
-        return "light_selection is not uniform";
     if (scene.features.has_emissive_surfaces) return "the scene has emissive surfaces";
     if (scene.lights.empty()) return "the scene has no light";
     for (const Light& l : scene.lights) {
@@ -161,6 +159,17 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.quad_solid_angle_rule = m_solid_angle_rule.data();
     k.quad_centre = m_quad_centre.data();
     k.quad_near_distance2 = m_quad_near_distance2.data();
+    if (s.light_selection == LightSelection::Power && scene.lights.size() > 1) {
+        const LightSampler& chooser = scene.light_sampler(LightSelection::Power);
+        for (size_t i = 0; i < chooser.size(); ++i) {
+            m_light_pmf.push_back(chooser.pmf(uint32_t(i)));
+            // As a float: the kernel compares it with a float fraction.
+            m_light_keep.push_back(float(chooser.keep(i)));
+            m_light_alias.push_back(chooser.alias(i));
+        }
+        k.light_pmf = m_light_pmf.data(), k.light_keep = m_light_keep.data();
+        k.light_alias = m_light_alias.data();
+    }
     k.quad_solid_angle = quad_solid_angle_for_kernel;
     m_light_user = {&scene, mode};
     k.light_user = &m_light_user;

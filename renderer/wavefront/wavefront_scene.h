@@ -38,7 +38,8 @@ class WavefrontScene {
     std::vector<float> m_vx, m_vy, m_vz, m_kd_r, m_kd_g, m_kd_b, m_ks_r, m_ks_g, m_ks_b,
         m_shininess, m_spec_p, m_alpha, m_light_position, m_light_intensity, m_light_attenuation,
         m_quad_ab, m_quad_ac, m_quad_normal, m_quad_area, m_quad_error, m_quad_centre,
-        m_quad_near_distance2;
+        m_quad_near_distance2, m_light_pmf, m_light_keep;
+    std::vector<uint32_t> m_light_alias;
     LightUser m_light_user;
     mist_wavefront::KernelScene m_kernel;
 };

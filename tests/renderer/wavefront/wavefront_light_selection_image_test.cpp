@@ -1,0 +1,119 @@
+// The wavefront kernel's light selection by power (light_selection=power), in a room lit by two
+// quad lights of the same size, one 100x brighter than the other:
+//  - with a glossy floor (Phong s = 500, whose highlight of the bright light BSDF sampling finds
+//    about as often as light sampling does), its image agrees with the specialised kernel's by
+//    a Z-test, per 4 x 4 block at alpha 0.01 Šidák-corrected, at >= 99.75 % of blocks, and of
+//    the whole image. A pick that does not follow its own pmf is biased and fails it: with the
+//    uniform pmf in the emission's MIS weight, 4 of 160 blocks failed (max |Z| 8.5).
+//  - a kernel that picked uniformly would pass that, so with a diffuse floor and direct light
+//    only, where the light pick is most of the noise, the median pixel variance must be under
+//    half the uniform render's (measured: 0.02x).
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "renderer/wavefront/wavefront_render.h"
+#include "tests/support/image_compare.h"
+#include "tests/support/render_helpers.h"
+
+namespace mist {
+namespace {
+
+/// The room: a floor (Phong kd 0.5, ks 0.3 at s = 500 when `glossy`, else Lambert 0.7) and a
+/// back wall, a sphere, the two lights facing down.
+std::unique_ptr<Scene> two_light_room(bool glossy, test::LoadedScene& loaded) {
+    const std::string floor = glossy ? "diffuse 0.5 0.5 0.5\nspecular 0.3 0.3 0.3\nshininess 500\n"
+                                     : "diffuse 0.7 0.7 0.7\n";
+    loaded = test::load_test_text(R"(size 64 40
+camera 0 0.8 3 0 0.3 0 0 1 0 45
+integrator pathtracer
+quadLight -0.5 1.2 -0.9 0 0 0.2 0.2 0 0 40 40 40
+quadLight 0.3 1.2 -0.9 0 0 0.2 0.2 0 0 0.4 0.4 0.4
+maxverts 6
+vertex -3 0 -1
+vertex 3 0 -1
+vertex 3 0 3
+vertex -3 0 3
+vertex -3 3 -1
+vertex 3 3 -1
+)" + floor + R"(tri 0 2 1
+tri 0 3 2
+diffuse 0.7 0.7 0.7
+specular 0 0 0
+tri 0 1 5
+tri 0 5 4
+sphere 0 0.3 0 0.3
+)");
+    return build_scene(loaded.desc);
+}
+
+Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
+                 const char* selection, uint64_t seed, const char* max_depth = "3") {
+    test::LoadedScene s = base;
+    test::RenderOverrides o;
+    o.spp = 512;
+    o.seed = seed;
+    o.settings = {{"kernel", kernel},
+                  {"light_selection", selection},
+                  {"nee", "mis"},
+                  {"importance_sampling", "brdf"},
+                  {"max_depth", max_depth}};
+    test::apply_overrides(s, o);
+    return test::render(scene, s.settings);
+}
+
+/// Median over pixels of the variance of the pixel mean (channels summed): the pixels that see
+/// a light's edge, whose variance is the pixel jitter's, do not decide it.
+double median_variance(const Film& f) {
+    std::vector<double> v;
+    for (int y = 0; y < f.height(); ++y)
+        for (int x = 0; x < f.width(); ++x) {
+            const Rgb p = f.pixel(x, y).variance_of_mean();
+            v.push_back(double(p[0]) + double(p[1]) + double(p[2]));
+        }
+    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
+    return v[v.size() / 2];
+}
+
+TEST(WavefrontLightSelection, PowerSelectionMatchesTheSpecialisedKernel) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = two_light_room(true, base);
+    ASSERT_EQ(scene->lights.size(), 2u);
+    RenderSettings power_settings = base.settings;
+    power_settings.light_selection = LightSelection::Power;
+    ASSERT_EQ(wavefront_fallback_reason(*scene, power_settings), "");
+
+    const Film ref = render_room(*scene, base, "specialized", "power", 1);
+    const Film power = render_room(*scene, base, "wavefront", "power", 2);
+    const test::EstimateImage img = test::estimate_from_film(power);
+    const test::EstimateImage reference = test::estimate_from_film(ref);
+    const test::ZTestResult blocks =
+        test::z_test(test::block_average(img, 4), test::block_average(reference, 4));
+    const int all = std::max(img.width, img.height);
+    const test::ZTestResult whole =
+        test::z_test(test::block_average(img, all), test::block_average(reference, all));
+    std::printf("blocks: %s\nwhole image: %s\n", blocks.summary().c_str(), whole.summary().c_str());
+    EXPECT_GE(blocks.pass_fraction(), 0.9975);
+    EXPECT_EQ(whole.passed, whole.tested);
+}
+
+TEST(WavefrontLightSelection, PowerSelectionPicksTheBrightLightMostly) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = two_light_room(false, base);
+    // Direct light only, and the same seed: the same random numbers, only the pick differs.
+    const double v_power = median_variance(render_room(*scene, base, "wavefront", "power", 3, "1"));
+    const double v_uniform =
+        median_variance(render_room(*scene, base, "wavefront", "uniform", 3, "1"));
+    std::printf("median variance of the pixel mean: power %.3g, uniform %.3g (ratio %.3f)\n",
+                v_power, v_uniform, v_power / v_uniform);
+    EXPECT_LT(v_power, 0.5 * v_uniform);
+}
+
+}  // namespace
+}  // namespace mist
