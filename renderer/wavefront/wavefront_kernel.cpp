@@ -10,8 +10,9 @@
 // area or, where mist's rule says so, by solid angle through mist's own code; hemisphere, cosine or
 // Phong bounces with weight f cos / pdf; mist's roulette; under NEE on the last bounce's ray not
 // traced), the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through
-// mist's own sphere_hit), but its own random numbers (a counter hash per sample and dimension), so
-// its image agrees with mist's within noise, not bit for bit.
+// mist's own sphere_hit), but its own random numbers (a counter hash per sample and dimension, or
+// under sampler=sobol its own hashes seeding mist's padded Owen-scrambled Sobol'), so its image
+// agrees with mist's within noise, not bit for bit.
 #include "renderer/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
@@ -100,6 +101,61 @@ inline vf to_unit(vu x) {
 inline vf uniform(vu key, vu dim) {
     return to_unit(hash32(key + 0x9e3779b9u * dim));
 }
+
+/// The 32 bits of each lane reversed: bytes by a shuffle, then each byte's nibbles through a
+/// 16-entry table of reversed nibbles.
+inline vu reverse_bits(vu x) {
+    const __m256i byte_swap =
+        _mm256_setr_epi8(3, 2, 1, 0, 7, 6, 5, 4, 11, 10, 9, 8, 15, 14, 13, 12, 3, 2, 1, 0, 7, 6, 5,
+                         4, 11, 10, 9, 8, 15, 14, 13, 12);
+    const __m256i nibble = _mm256_setr_epi8(0x0, 0x8, 0x4, 0xc, 0x2, 0xa, 0x6, 0xe, 0x1, 0x9, 0x5,
+                                            0xd, 0x3, 0xb, 0x7, 0xf, 0x0, 0x8, 0x4, 0xc, 0x2, 0xa,
+                                            0x6, 0xe, 0x1, 0x9, 0x5, 0xd, 0x3, 0xb, 0x7, 0xf);
+    const vu b = vu(_mm256_shuffle_epi8(__m256i(x), byte_swap));
+    const vu lo = vu(_mm256_shuffle_epi8(nibble, __m256i(b & 0x0f0f0f0fu)));
+    const vu hi = vu(_mm256_shuffle_epi8(nibble, __m256i((b >> 4) & 0x0f0f0f0fu)));
+    return (lo << 4) | hi;
+}
+
+/// mist's laine_karras_permutation (owen_scrambling.h), 8 lanes: output bit k is input bit k
+/// XOR a function of the bits below it and the seed.
+inline vu laine_karras(vu x, vu seed) {
+    x ^= x * 0x3d20adeau;
+    x += seed;
+    x *= (seed >> 16) | 1u;
+    x ^= x * 0x05526c56u;
+    x ^= x * 0x53a22864u;
+    return x;
+}
+
+/// A sample's random numbers: the independent counter hash, or padded, shuffled,
+/// Owen-scrambled Sobol' (mist's sampler.h and sobol.h, Burley 2020) with 32-bit hashes of the
+/// pixel's key and the dimension as the seeds. The same dimensions as the independent numbers:
+/// 2D draws are one Sobol' pair (dimensions d and d + 1), 1D draws one van der Corput dimension.
+struct SampleNumbers {
+    vu key;  ///< independent: hash of (seed, pixel, sample); sobol: of (seed, pixel)
+    vu rev;  ///< sobol: the sample index, bit-reversed
+    const uint32_t* dim1 = nullptr;  ///< sobol: KernelScene::sobol_dim1_reversed; else null
+
+    vf get1(vu dim) const {
+        if (!dim1) return uniform(key, dim);
+        const vu h = hash32(key + 0x9e3779b9u * (dim + 1u));
+        const vu j = reverse_bits(laine_karras(rev, h));  // the shuffled index
+        return to_unit(reverse_bits(laine_karras(j, hash32(h ^ 0x68e31da4u))));
+    }
+    void get2(vu dim, vf& a, vf& b) const {
+        if (!dim1) {
+            a = uniform(key, dim), b = uniform(key, dim + 1u);
+            return;
+        }
+        const vu h = hash32(key + 0x9e3779b9u * (dim + 1u));
+        const vu j = reverse_bits(laine_karras(rev, h));
+        const vu y = gather(dim1, j & 0xffu) ^ gather(dim1, 256u + ((j >> 8) & 0xffu)) ^
+                     gather(dim1, 512u + ((j >> 16) & 0xffu)) ^ gather(dim1, 768u + (j >> 24));
+        a = to_unit(reverse_bits(laine_karras(j, hash32(h ^ 0x68e31da4u))));
+        b = to_unit(reverse_bits(laine_karras(y, hash32(h ^ 0xb5297a4du))));
+    }
+};
 
 /// sin and cos of 2 pi u for u in [0, 1): quadrant from 4u, odd and even Taylor polynomials on
 /// [0, pi/2) to degree 11 and 10 (error under 4e-7), branch-free.
@@ -238,15 +294,30 @@ struct Tables {
         return sc.light_pmf ? light_pmf(light) : splat(1.0f / float(sc.light_count));
     }
     /// The light NEE picks for u in [0, 1): uniformly, or by power through the alias table
-    /// (bucket floor(n u); its own light where the fraction is under its keep probability).
+    /// (bucket floor(n u); its own light where the rest n u - floor(n u) is under its keep
+    /// probability). Both in double, which holds n u exactly (u has 24 bits; fewer than 2^29
+    /// lights): in float n u rounds to a grid of n 2^-24, 1/16 at a million lights, which
+    /// misplaces buckets and, with a rest of 0 under every keep, picks lights of keep 1e-18
+    /// one time in 16 (a bias the 1e6-light stress test measured).
     vu pick_light(const KernelScene& sc, vf u) const {
-        const float n = float(sc.light_count);
-        vi bucket = __builtin_convertvector(u * n, vi);
+        const __m256d n = _mm256_set1_pd(double(sc.light_count));
+        const __m256d lo = _mm256_mul_pd(_mm256_cvtps_pd(_mm256_castps256_ps128(__m256(u))), n);
+        const __m256d hi = _mm256_mul_pd(_mm256_cvtps_pd(_mm256_extractf128_ps(__m256(u), 1)), n);
+        const __m256d floor_lo = _mm256_floor_pd(lo), floor_hi = _mm256_floor_pd(hi);
+        vi bucket =
+            vi(_mm256_set_m128i(_mm256_cvttpd_epi32(floor_hi), _mm256_cvttpd_epi32(floor_lo)));
         bucket = bucket < sc.light_count - 1 ? bucket : vi{} + (sc.light_count - 1);
         if (!sc.light_pmf) return vu(bucket);
-        const vf fraction = u * n - __builtin_convertvector(bucket, vf);
         const vu b = vu(bucket);
-        return fraction < light_keep(b) ? b : vu(light_alias.as_int(b));
+        const __m256 keep = __m256(light_keep(b));
+        const __m256d keep_lo = _mm256_cvtps_pd(_mm256_castps256_ps128(keep));
+        const __m256d keep_hi = _mm256_cvtps_pd(_mm256_extractf128_ps(keep, 1));
+        const int kept_bits =
+            _mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(lo, floor_lo), keep_lo, _CMP_LT_OQ)) |
+            (_mm256_movemask_pd(_mm256_cmp_pd(_mm256_sub_pd(hi, floor_hi), keep_hi, _CMP_LT_OQ))
+             << 4);
+        const vi lane_bit = {1, 2, 4, 8, 16, 32, 64, 128};
+        return (lane_bit & kept_bits) != 0 ? b : vu(light_alias.as_int(b));
     }
 };
 
@@ -346,7 +417,8 @@ struct Lanes {
     alignas(32) float dx[kLanes], dy[kLanes], dz[kLanes];
     alignas(32) float beta_r[kLanes], beta_g[kLanes], beta_b[kLanes];
     alignas(32) float l_r[kLanes], l_g[kLanes], l_b[kLanes];
-    alignas(32) uint32_t key[kLanes];  ///< hash of (seed, pixel, sample)
+    alignas(32) uint32_t key[kLanes];  ///< SampleNumbers::key
+    alignas(32) uint32_t rev[kLanes];  ///< SampleNumbers::rev
     alignas(32) uint32_t dim[kLanes];  ///< next dimension
     alignas(32) int depth[kLanes];
     alignas(32) int pixel[kLanes];  ///< image index (y * width + x); -1: lane empty
@@ -397,19 +469,27 @@ class SampleCursor {
     bool m_done = false;
 };
 
+/// The random numbers of samples `sample` of pixels `pixel`.
+SampleNumbers numbers_for(const KernelScene& sc, vu pixel, vu sample) {
+    // The sample index is hashed before it meets the pixel's base: with base + sample, two
+    // pixels whose bases differ by less than the spp shared a run of samples (expected: about 3
+    // pixel pairs of a 144 x 96 image at 64 spp).
+    const vu base = hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u));
+    if (sc.sobol_dim1_reversed) return {base, reverse_bits(sample), sc.sobol_dim1_reversed};
+    return {hash32(base ^ hash32(sample + 0x632be5abu)), vu{}, nullptr};
+}
+
 /// Starts the samples that the regeneration gave the `fresh` lanes (their pixel, slot and
 /// sample set, and their pixel's coordinates in px, py): the sample's key, its camera ray
 /// (mist's Camera::generate_ray, jittered by dimensions 0 and 1), an empty path.
 void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     const vu pixel = ldu(reinterpret_cast<const unsigned*>(s.pixel)), sample = ldu(s.sample);
-    // The sample index is hashed before it meets the pixel's base: with base + sample, two
-    // pixels whose bases differ by less than the spp shared a run of samples (expected: about 3
-    // pixel pairs of a 144 x 96 image at 64 spp).
-    const vu base = hash32((vu{} + sc.seed) ^ hash32(pixel + 0x9e3779b9u));
-    const vu key = hash32(base ^ hash32(sample + 0x632be5abu));
+    const SampleNumbers rn = numbers_for(sc, pixel, sample);
     const vi centre = sc.centered_first_sample ? sample == 0u : vi{};
-    const vf x = px + (centre ? splat(0.5f) : uniform(key, vu{}));
-    const vf y = py + (centre ? splat(0.5f) : uniform(key, vu{} + 1u));
+    vf jx, jy;
+    rn.get2(vu{}, jx, jy);
+    const vf x = px + (centre ? splat(0.5f) : jx);
+    const vf y = py + (centre ? splat(0.5f) : jy);
     const float half_w = 0.5f * float(sc.width), half_h = 0.5f * float(sc.height);
     const vf a = sc.tan_half_x * (x - half_w) / half_w;
     const vf b = sc.tan_half_y * (half_h - y) / half_h;
@@ -418,7 +498,8 @@ void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     const vf dz = sc.cam_u[2] * a + sc.cam_v[2] * b - sc.cam_w[2];
     const vf inv = 1.0f / vsqrt(dx * dx + dy * dy + dz * dz);
     const vf zero = vf{}, one = splat(1.0f);
-    st(s.key, fresh ? key : ldu(s.key));
+    st(s.key, fresh ? rn.key : ldu(s.key));
+    st(s.rev, fresh ? rn.rev : ldu(s.rev));
     st(s.dim, fresh ? vu{} + 2u : ldu(s.dim));
     st(s.ox, fresh ? splat(sc.eye[0]) : ldf(s.ox));
     st(s.oy, fresh ? splat(sc.eye[1]) : ldf(s.oy));
@@ -770,15 +851,14 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // Random numbers: a counter hash per lane and dimension, in mist's order (light pick
         // when there are several lights, light sample, bounce).
         vu dim = ldu(s.dim);
-        const vu key = ldu(s.key);
+        const SampleNumbers rn{ldu(s.key), ldu(s.rev), sc.sobol_dim1_reversed};
         vf u_light = zero;
-        if (sc.light_count > 1) u_light = uniform(key, dim), dim += 1u;
-        const vf ul1 = uniform(key, dim);
-        const vf ul2 = uniform(key, dim + 1u);
-        const vf u1 = uniform(key, dim + 2u);
-        const vf u2 = uniform(key, dim + 3u);
-        const vf u_lobe = uniform(key, dim + 4u);
-        const vf u_rr = uniform(key, dim + 5u);
+        if (sc.light_count > 1) u_light = rn.get1(dim), dim += 1u;
+        vf ul1, ul2, u1, u2;
+        rn.get2(dim, ul1, ul2);
+        rn.get2(dim + 2u, u1, u2);
+        const vf u_lobe = rn.get1(dim + 4u);
+        const vf u_rr = rn.get1(dim + 5u);
         st(s.dim, dim + 6u);
 
         // NEE: one light picked uniformly or by power; a point light's one sample or a quad
@@ -998,6 +1078,24 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         if (any(path_ends)) finish_samples(film, s, path_ends, out);
     }
     return out;
+}
+
+void sample_numbers(const KernelScene& sc, uint32_t pixel, const uint32_t sample[8], uint32_t dim,
+                    bool pair, float x[8], float y[8]) {
+    // The caller's arrays need not be 32-byte aligned: copied through aligned ones.
+    alignas(32) uint32_t samples[kLanes];
+    alignas(32) float out_x[kLanes], out_y[kLanes];
+    __builtin_memcpy(samples, sample, sizeof samples);
+    const SampleNumbers rn = numbers_for(sc, vu{} + pixel, ldu(samples));
+    vf a = splat(0.0f), b = splat(0.0f);
+    if (pair) {
+        rn.get2(vu{} + dim, a, b);
+    } else {
+        a = rn.get1(vu{} + dim);
+    }
+    st(out_x, a), st(out_y, b);
+    __builtin_memcpy(x, out_x, sizeof out_x);
+    __builtin_memcpy(y, out_y, sizeof out_y);
 }
 
 }  // namespace mist_wavefront

@@ -92,6 +92,9 @@ struct KernelScene {
     bool russian_roulette = false;     ///< after each bounce from depth rr_depth on
     int rr_depth = 0;
     bool centered_first_sample = false;  ///< sample 0 of a pixel through its centre
+    /// sampler=sobol: mist's table of Sobol' dimension 1, bit-reversed, per index byte (sobol.h,
+    /// 1024 entries); null: the independent counter hash.
+    const uint32_t* sobol_dim1_reversed = nullptr;
     uint32_t seed = 0;
     /// Trace each lane's ray alone (rtcIntersect1 / rtcOccluded1) instead of as an 8-ray
     /// packet: the shading stays 8-wide, so this separates the two.
@@ -150,5 +153,11 @@ struct TileResult {
 /// gets every ray traced until it is full.
 TileResult render_tile(const KernelScene& scene, const TileRequest& request, PixelAccumulator* film,
                        RayRecord* record);
+
+/// The random numbers that render_tile draws for samples `sample` of `pixel` (y * width + x)
+/// at dimension `dim`: a 2D draw (dimensions dim and dim + 1) in x and y, or with `pair` false
+/// a 1D draw in x (y = 0). For tests of the Sobol' nets.
+void sample_numbers(const KernelScene& scene, uint32_t pixel, const uint32_t sample[8],
+                    uint32_t dim, bool pair, float x[8], float y[8]);
 
 }  // namespace mist_wavefront

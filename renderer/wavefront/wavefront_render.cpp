@@ -117,4 +117,18 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
     return total;
 }
 
+bool wavefront_sample_numbers(const Scene& scene, const RenderSettings& settings, uint32_t pixel,
+                              const uint32_t sample[8], uint32_t dim, bool pair, float x[8],
+                              float y[8]) {
+#ifdef MIST_HAS_WAVEFRONT_KERNEL
+    if (!wavefront_available()) return false;
+    const WavefrontScene tables(scene, settings);
+    wf::sample_numbers(tables.kernel(), pixel, sample, dim, pair, x, y);
+    return true;
+#else
+    (void)scene, (void)settings, (void)pixel, (void)sample, (void)dim, (void)pair, (void)x, (void)y;
+    return false;
+#endif
+}
+
 }  // namespace mist

@@ -2,7 +2,8 @@
 // The wavefront path tracer (settings kernel=wavefront): render_pass's contract with the 8-wide
 // kernel of wavefront_kernel.cpp, 8 paths in flight per thread, their rays traced as packets.
 // It renders what mist's path tracer renders, within noise: the same estimator, its own
-// random numbers (a counter hash per pixel, sample and dimension), so a fixed seed still gives
+// random numbers (a counter hash per pixel, sample and dimension, or its own seeding of
+// Sobol' under sampler=sobol), so a fixed seed still gives
 // the same image whatever the thread count, but not the image of the other kernels.
 #include <cstdint>
 #include <string>
@@ -32,5 +33,12 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
                                 uint32_t first_sample, uint32_t sample_count,
                                 RenderControl* control, const uint8_t* active,
                                 PassRayLogs* logs = nullptr, const WavefrontOptions& options = {});
+
+/// The wavefront kernel's random numbers for `settings` (its seed and sampler): see
+/// mist_wavefront::sample_numbers. False, and nothing written, where this build or CPU has no
+/// wavefront kernel. For tests.
+bool wavefront_sample_numbers(const Scene& scene, const RenderSettings& settings, uint32_t pixel,
+                              const uint32_t sample[8], uint32_t dim, bool pair, float x[8],
+                              float y[8]);
 
 }  // namespace mist

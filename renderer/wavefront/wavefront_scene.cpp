@@ -1,5 +1,6 @@
 #include "renderer/wavefront/wavefront_scene.h"
 
+#include "renderer/sampling/sobol.h"
 #include "renderer/scene/surface_hit.h"
 
 namespace mist {
@@ -36,7 +37,6 @@ float quad_solid_angle_for_kernel(const void* user, int light, const float p[3],
 
 std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
     if (s.integrator != IntegratorKind::PathTracer) return "the integrator is not pathtracer";
-    if (s.sampler == SamplerKind::Sobol) return "the sampler is sobol";
     if (s.technique_aovs) return "technique_aovs is on";
     if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
         return "the power heuristic's exponent is not 2";
@@ -182,6 +182,8 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.russian_roulette = s.russian_roulette;
     k.rr_depth = s.rr_depth;
     k.centered_first_sample = s.sampler == SamplerKind::Centered;
+    if (s.sampler == SamplerKind::Sobol)
+        k.sobol_dim1_reversed = detail::kSobolDim1ReversedTable.data();
     k.seed = uint32_t(s.seed ^ (s.seed >> 32));
 }
 

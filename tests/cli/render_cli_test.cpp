@@ -138,14 +138,14 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
                     read_image(scratch("wavefront2.exr")).pixels);
     }
     // What it cannot render: the specialised kernel renders, and says why.
-    r = render("--set sampler=sobol", scratch("wavefront-sobol.exr"));
+    r = render("--set light_samples=2", scratch("wavefront-two-light-samples.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
     EXPECT_EQ(j["kernel"], "specialized");
     if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "the sampler is sobol");
-        EXPECT_NE(r.output.find("kernel=wavefront: the specialised kernel renders: the sampler is "
-                                "sobol"),
+        EXPECT_EQ(j["kernel_fallback"], "light_samples is not 1");
+        EXPECT_NE(r.output.find("kernel=wavefront: the specialised kernel renders: light_samples "
+                                "is not 1"),
                   std::string::npos)
             << r.output;
     }
@@ -169,12 +169,12 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
     EXPECT_EQ(j["kernel"], runs ? "wavefront" : "specialized");
     EXPECT_TRUE(read_image(scratch("auto.exr")).pixels ==
                 read_image(scratch("wavefront1.exr")).pixels);
-    r = plain("--set sampler=sobol");
+    r = plain("--set light_samples=2");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
     EXPECT_EQ(j["kernel"], "specialized");
     if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "the sampler is sobol");
+        EXPECT_EQ(j["kernel_fallback"], "light_samples is not 1");
     }
     EXPECT_EQ(r.output.find("kernel=wavefront:"), std::string::npos) << r.output;
 }

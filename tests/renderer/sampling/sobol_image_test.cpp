@@ -1,5 +1,6 @@
-// sampler = sobol renders the same image as sampler = independent (unbiased), and a fixed seed
-// gives the same film on any number of threads.
+// sampler = sobol renders the same image as sampler = independent (unbiased), with less
+// variance, and a fixed seed gives the same film on any number of threads: for the specialised
+// kernel (mist's Sampler) and the wavefront kernel (its own Sobol' numbers).
 //
 // The samples of one pixel are not independent under Sobol' (that is the point), so a film's
 // sample variance / n is not the variance of its pixel means. The Sobol' side is therefore
@@ -21,6 +22,7 @@
 #include <string>
 #include <vector>
 
+#include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/image_compare.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/test_paths.h"
@@ -109,12 +111,25 @@ double mean_of(const std::vector<double>& v) {
 struct Case {
     Settings settings;
     int spp;  ///< per Sobol' realisation
+    /// Whether Sobol' must lower the mean pixel variance (below). Not on ggx.test, where
+    /// fireflies decide the mean and both samplers measure about the same (0.90-0.93).
+    bool variance_drops = true;
 };
 
-void run(const std::string& file, int width, const std::vector<Case>& cases) {
+/// Renders every case with `kernel` (specialized or wavefront), both samplers.
+void run(const std::string& file, int width, std::vector<Case> cases, const char* kernel) {
     const test::LoadedScene base = load_scaled(file, width);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
+    for (Case& c : cases) c.settings.push_back({"kernel", kernel});
     for (const Case& c : cases) {
+        if (std::string(kernel) == "wavefront") {  // it must not fall back
+            test::LoadedScene s = base;
+            test::RenderOverrides o;
+            o.settings = c.settings;
+            o.settings.push_back({"sampler", "sobol"});
+            test::apply_overrides(s, o);
+            ASSERT_EQ(wavefront_fallback_reason(*scene, s.settings), "");
+        }
         const auto t0 = std::chrono::steady_clock::now();
         const Film ref_film =
             render_with(*scene, base, kReferenceSpp, 1, c.settings, "independent");
@@ -122,10 +137,16 @@ void run(const std::string& file, int width, const std::vector<Case>& cases) {
         const test::RealisationStats stats = sobol_realisations(*scene, base, c.spp, c.settings);
         const test::EstimateImage img = stats.estimate();
         const Outcome r = compare(img, ref, double(cases.size()));
-        // Informative only: per-pixel variance of one Sobol' render against an independent
-        // render of as many samples (the reference's variance scaled to c.spp).
+        // Per-pixel variance of one Sobol' render against an independent render of as many
+        // samples (the reference's variance scaled to c.spp). Where c.variance_drops, under 0.9
+        // (measured on cornellSimple: 0.13-0.22 with MIS, 0.63 with BSDF sampling alone, both
+        // kernels); each side is a mean over 1728 pixel-channel variances, and an independent
+        // sampler under the name sobol would measure about 1.
         const double ratio = mean_of(stats.single_draw().var) /
                              (mean_of(ref.var) * double(kReferenceSpp) / double(c.spp));
+        if (c.variance_drops) {
+            EXPECT_LT(ratio, 0.9) << "sobol does not lower the variance";
+        }
         std::string what;
         for (const auto& [k, v] : c.settings) what += k + "=" + v + " ";
         std::printf(
@@ -160,24 +181,37 @@ const Settings kMis = {{"importance_sampling", "brdf"}, {"nee", "mis"}};
 const Settings kBsdfOnly = {{"importance_sampling", "brdf"}, {"nee", "off"}};
 
 TEST(SobolImage, CornellSimpleMatchesIndependent) {
-    run("hw3/cornellSimple.test", 24, {{kMis, 16}, {kMis, 13}, {kBsdfOnly, 16}});
+    run("hw3/cornellSimple.test", 24, {{kMis, 16}, {kMis, 13}, {kBsdfOnly, 16}}, "specialized");
 }
 
 TEST(SobolImage, GgxMatchesIndependent) {
     // GGX spheres down to alpha = 0.01 under small lights: BRDF sampling and MIS in every
     // Sobol' pair of a path.
-    run("hw4/ggx.test", 48, {{kMis, 16}});
+    run("hw4/ggx.test", 48, {{kMis, 16, false}}, "specialized");
+}
+
+// The wavefront kernel's own Sobol' numbers (wavefront_sobol_test.cpp), the same cases.
+TEST(SobolImage, WavefrontCornellSimpleMatchesIndependent) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    run("hw3/cornellSimple.test", 24, {{kMis, 16}, {kMis, 13}, {kBsdfOnly, 16}}, "wavefront");
+}
+
+TEST(SobolImage, WavefrontGgxMatchesIndependent) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    run("hw4/ggx.test", 48, {{kMis, 16, false}}, "wavefront");
 }
 
 // A fixed seed gives the same film whatever the number of threads (render.h), bit for bit; a
 // different seed gives a different one.
-Film render_in_arena(int threads, uint64_t seed) {
+Film render_in_arena(int threads, uint64_t seed, const char* kernel) {
     const test::LoadedScene base = load_scaled("hw3/cornellRR.test", 40);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
     Film film;
     tbb::task_arena arena(threads);
     // 40 spp run as progressive passes of 1, 1, 2, 4, 8, 16, 8 samples.
-    arena.execute([&] { film = render_with(*scene, base, 40, seed, {}, "sobol"); });
+    arena.execute([&] {
+        film = render_with(*scene, base, 40, seed, {{"kernel", kernel}}, "sobol");
+    });
     return film;
 }
 
@@ -192,14 +226,25 @@ size_t differing_pixels(const Film& a, const Film& b) {
     return n;
 }
 
-TEST(SobolImage, SameSeedIsBitIdenticalOnOneAndTwoThreads) {
-    const Film one = render_in_arena(1, 7), two = render_in_arena(2, 7);
+/// Same seed, same film on 1 and 2 threads; another seed, another film.
+void expect_same_seed_same_film(const char* kernel) {
+    const Film one = render_in_arena(1, 7, kernel), two = render_in_arena(2, 7, kernel);
     ASSERT_EQ(one.width(), two.width());
     EXPECT_EQ(differing_pixels(one, two), 0u);
-    const Film other = render_in_arena(2, 8);
+    const Film other = render_in_arena(2, 8, kernel);
     const size_t d = differing_pixels(one, other);
-    std::printf("seed 7 vs seed 8: %zu of %d pixels differ\n", d, one.width() * one.height());
+    std::printf("%s, seed 7 vs seed 8: %zu of %d pixels differ\n", kernel, d,
+                one.width() * one.height());
     EXPECT_GT(d, size_t(0.9 * one.width() * one.height()));
+}
+
+TEST(SobolImage, SameSeedIsBitIdenticalOnOneAndTwoThreads) {
+    expect_same_seed_same_film("specialized");
+}
+
+TEST(SobolImage, WavefrontSameSeedIsBitIdenticalOnOneAndTwoThreads) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    expect_same_seed_same_film("wavefront");
 }
 
 }  // namespace

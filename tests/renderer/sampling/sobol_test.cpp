@@ -16,6 +16,7 @@
 #include "renderer/sampling/owen_scrambling.h"
 #include "renderer/sampling/rng.h"
 #include "renderer/sampling/sampler.h"
+#include "tests/support/sample_nets.h"
 
 namespace mist {
 namespace {
@@ -103,32 +104,6 @@ Draws draw(uint64_t seed, uint64_t pixel, uint32_t sample, int bounces) {
     return d;
 }
 
-/// Empty string when every elementary interval [i 2^-a, (i+1) 2^-a) x [j 2^-(k-a), ...) holds
-/// exactly one of the 2^k points, else a description of the first failure.
-std::string net_failure(const std::vector<Vec2f>& p, int k) {
-    const size_t n = size_t(1) << k;
-    if (p.size() != n) return "wrong point count";
-    for (int a = 0; a <= k; ++a) {
-        std::vector<int> cells(n, 0);
-        for (const Vec2f& q : p) {
-            const size_t i = size_t(double(q.x) * double(1u << a));
-            const size_t j = size_t(double(q.y) * double(1u << (k - a)));
-            if (++cells[(i << (k - a)) | j] > 1)
-                return "two points in interval " + std::to_string(i) + "/2^" + std::to_string(a) +
-                       " x " + std::to_string(j) + "/2^" + std::to_string(k - a);
-        }
-    }
-    return "";
-}
-
-std::string strata_failure(const std::vector<float>& v, int k) {
-    std::vector<int> cells(size_t(1) << k, 0);
-    for (float x : v)
-        if (++cells[size_t(double(x) * double(1u << k))] > 1)
-            return "two points in one interval of length 2^-" + std::to_string(k);
-    return "";
-}
-
 void check_stratified(uint64_t seed, uint64_t pixel, int k, uint32_t first) {
     const int bounces = 4;
     const uint32_t n = 1u << k;
@@ -140,11 +115,11 @@ void check_stratified(uint64_t seed, uint64_t pixel, int k, uint32_t first) {
         for (size_t s = 0; s < singles.size(); ++s) singles[s].push_back(d.singles[s]);
     }
     for (size_t p = 0; p < pairs.size(); ++p)
-        ASSERT_EQ(net_failure(pairs[p], k), "")
+        ASSERT_EQ(test::net_failure(pairs[p], k), "")
             << "pair " << p << ", seed " << seed << ", pixel " << pixel << ", samples [" << first
             << ", " << first + n << ")";
     for (size_t s = 0; s < singles.size(); ++s)
-        ASSERT_EQ(strata_failure(singles[s], k), "")
+        ASSERT_EQ(test::strata_failure(singles[s], k), "")
             << "1D dimension " << s << ", seed " << seed << ", pixel " << pixel << ", samples ["
             << first << ", " << first + n << ")";
 }
