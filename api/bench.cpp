@@ -310,6 +310,9 @@ nlohmann::json levers_json(const BenchLevers& l) {
                         {"wavefront_speedup", nullptr},
                         {"wavefront_one_thread_seconds", nullptr},
                         {"wavefront_thread_scaling", nullptr},
+                        {"wavefront_sobol_seconds", nullptr},
+                        {"wavefront_sobol_relmse", nullptr},
+                        {"wavefront_sobol_gain", nullptr},
                         {"wavefront_fallback", nullptr}};
     if (l.sobol_relmse) j["sobol_relmse"] = *l.sobol_relmse, j["sobol_gain"] = *l.sobol_gain;
     if (l.wavefront_speedup) {
@@ -318,6 +321,11 @@ nlohmann::json levers_json(const BenchLevers& l) {
         j["wavefront_speedup"] = *l.wavefront_speedup;
         j["wavefront_one_thread_seconds"] = *l.wavefront_one_thread_seconds;
         j["wavefront_thread_scaling"] = *l.wavefront_thread_scaling;
+        if (l.wavefront_sobol_gain) {
+            j["wavefront_sobol_seconds"] = *l.wavefront_sobol_seconds;
+            j["wavefront_sobol_relmse"] = *l.wavefront_sobol_relmse;
+            j["wavefront_sobol_gain"] = *l.wavefront_sobol_gain;
+        }
     } else {
         j["wavefront_fallback"] = l.wavefront_fallback;
     }
@@ -359,15 +367,19 @@ std::string bench_table(const BenchResult& r) {
     for (const BenchScene& s : r.scenes) any_levers = any_levers || s.levers.has_value();
     if (!any_levers) return out;
     std::snprintf(line, sizeof line,
-                  "\n%-16s %6s %11s %8s %10s %10s %10s %10s %10s %12s %10s %8s\n", "levers (mis)",
-                  "spp", "specialized", "threads", "sobol", "adaptive", "late RR", "near light",
-                  "wavefront", "threads (wf)", "/raw (mis)", "RSS MB");
+                  "\n%-16s %6s %11s %8s %10s %10s %10s %10s %10s %12s %11s %10s %8s\n",
+                  "levers (mis)", "spp", "specialized", "threads", "sobol", "adaptive", "late RR",
+                  "near light", "wavefront", "threads (wf)", "sobol (wf)", "/raw (mis)", "RSS MB");
     out += line;
     for (const BenchScene& s : r.scenes) {
         if (!s.levers) continue;
         const BenchLevers& l = *s.levers;
         char sobol[32] = "-", wavefront[32] = "-", wavefront_threads[32] = "-";
+        char wavefront_sobol[32] = "-";
         if (l.sobol_gain) std::snprintf(sobol, sizeof sobol, "%.2fx", *l.sobol_gain);
+        if (l.wavefront_sobol_gain)
+            std::snprintf(wavefront_sobol, sizeof wavefront_sobol, "%.2fx",
+                          *l.wavefront_sobol_gain);
         if (l.wavefront_speedup) {
             std::snprintf(wavefront, sizeof wavefront, "%.2fx", *l.wavefront_speedup);
             std::snprintf(wavefront_threads, sizeof wavefront_threads, "%.2fx",
@@ -377,10 +389,11 @@ std::string bench_table(const BenchResult& r) {
         for (const BenchStrategy& b : s.strategies)
             if (b.name == "mis") raw = b.raw_ratio;
         std::snprintf(line, sizeof line,
-                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %10s %12s %10.2f %8.0f\n",
+                      "%-16s %6u %10.2fx %7.2fx %10s %9.2fx %9.2fx %9.2fx %10s %12s %11s %10.2f "
+                      "%8.0f\n",
                       s.name.c_str(), l.spp, l.specialized_speedup, l.thread_scaling, sobol,
-                      l.adaptive_gain, l.rr_gain, l.light_gain, wavefront, wavefront_threads, raw,
-                      s.peak_rss_mb);
+                      l.adaptive_gain, l.rr_gain, l.light_gain, wavefront, wavefront_threads,
+                      wavefront_sobol, raw, s.peak_rss_mb);
         out += line;
     }
     out +=
@@ -390,7 +403,8 @@ std::string bench_table(const BenchResult& r) {
         "time; late RR: efficiency with rr_depth 3 / rr_depth 0 at equal spp; near light: "
         "efficiency with quad_light_sampling auto / area at equal spp; wavefront: specialised "
         "kernel seconds / kernel=wavefront at equal spp, - where it falls back; threads (wf): 1 "
-        "thread / all, wavefront kernel; /raw (mis): the mis row's, with the run's kernel)\n";
+        "thread / all, wavefront kernel; sobol (wf): efficiency with sobol / independent at "
+        "equal spp, wavefront kernel; /raw (mis): the mis row's, with the run's kernel)\n";
     return out;
 }
 

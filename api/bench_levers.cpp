@@ -120,6 +120,16 @@ BenchLevers measure_levers(const Scene& scene, const RenderSettings& mis, const 
         });
         out.wavefront_thread_scaling =
             *out.wavefront_one_thread_seconds / std::max(w.result.seconds, 1e-9);
+        RenderSettings wavefront_sobol = wavefront;
+        wavefront_sobol.sampler = SamplerKind::Sobol;
+        if (wavefront_fallback_reason(scene, wavefront_sobol).empty()) {
+            const Run ws = render(scene, wavefront_sobol, budget);
+            out.wavefront_sobol_seconds = ws.result.seconds;
+            out.wavefront_sobol_relmse = relmse(ws.film, reference);
+            out.wavefront_sobol_gain =
+                (*out.wavefront_relmse * *out.wavefront_seconds) /
+                std::max(*out.wavefront_sobol_relmse * ws.result.seconds, 1e-300);
+        }
     }
     return out;
 }

@@ -19,6 +19,9 @@
 //                         kernel falls back (wavefront_fallback, the reason)
 //   wavefront_thread_scaling = seconds of the wavefront kernel on 1 thread / on the bench's
 //                         threads (thread_scaling is the specialised kernel's); absent with it
+//   wavefront_sobol_gain = efficiency of the wavefront kernel with sobol over with independent
+//                         samples, at equal spp (sobol_gain is the specialised kernel's relMSE
+//                         ratio); absent with it
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -43,6 +46,7 @@ struct BenchLevers {
     double area_light_seconds = 0, area_light_relmse = 0, light_gain = 0;
     std::optional<double> wavefront_seconds, wavefront_relmse, wavefront_speedup;
     std::optional<double> wavefront_one_thread_seconds, wavefront_thread_scaling;
+    std::optional<double> wavefront_sobol_seconds, wavefront_sobol_relmse, wavefront_sobol_gain;
     std::string wavefront_fallback;
 };
 

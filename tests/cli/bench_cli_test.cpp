@@ -83,6 +83,12 @@ TEST(BenchCli, WritesResultsAndPrintsTheTable) {
     if (l["wavefront_thread_scaling"].is_number()) {
         EXPECT_GT(l["wavefront_thread_scaling"].get<double>(), 0.0);
     }
+    // The wavefront kernel takes sobol wherever it takes independent samples.
+    EXPECT_EQ(l["wavefront_speedup"].is_number(), l["wavefront_sobol_gain"].is_number());
+    if (l["wavefront_sobol_gain"].is_number()) {
+        EXPECT_GT(l["wavefront_sobol_gain"].get<double>(), 0.0);
+        EXPECT_GE(l["wavefront_sobol_relmse"].get<double>(), 0.0);
+    }
     if (l["wavefront_fallback"].is_string()) {
         EXPECT_FALSE(l["wavefront_fallback"].get<std::string>().empty());
     }
