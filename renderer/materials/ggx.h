@@ -63,7 +63,7 @@ struct Ggx {
             const float m = 1.0f - wi_h, m2 = m * m;
             const float schlick = m2 * m2 * m;  // (1 - wi.h)^5 without a powf call
             const Rgb fresnel = ks + (Rgb{1, 1, 1} - ks) * schlick;
-            const float spec = g1(wi.z) * g1(wo.z) * ggx_d(h.z, alpha) / (4.0f * wi.z * wo.z);
+            const float spec = g1(wi.z) * g1(wo.z) * ggx_d(h, alpha) / (4.0f * wi.z * wo.z);
             f += fresnel * spec;
         }
         return f * wi.z;
@@ -77,7 +77,7 @@ struct Ggx {
         if (len > 0) {
             // Both directions are above the surface, so wo.h = wi.h > 0 for their half vector.
             const Vec3f h = sum / len;
-            p += specular_probability * g1(wo.z) * ggx_d(h.z, alpha) / (4.0f * wo.z);
+            p += specular_probability * g1(wo.z) * ggx_d(h, alpha) / (4.0f * wo.z);
         }
         return p;
     }

@@ -46,17 +46,18 @@ inline float power_cosine_pdf(float cos_theta, float exponent) {
     return cos_theta > 0 ? (exponent + 1.0f) * kInv2Pi * std::pow(cos_theta, exponent) : 0.0f;
 }
 
-/// GGX normal distribution D(h) (Walter et al. 2007, eq. 33), written as
-/// alpha^2 / (pi (sin^2 + cos^2 alpha^2)^2), which equals the course's
+/// GGX normal distribution D(h) of a unit half vector h around +z (Walter et al. 2007, eq. 33),
+/// written as alpha^2 / (pi (sin^2 + cos^2 alpha^2)^2), which equals the course's
 /// alpha^2 / (pi cos^4 (alpha^2 + tan^2)^2) without the tan^2 overflow near grazing, and
 /// without the cancellation of the common form cos^2 (alpha^2 - 1) + 1, which is 0 in float
-/// at cos = 1 for alpha below ~2e-4.
-inline float ggx_d(float cos_h, float alpha) {
-    if (cos_h <= 0) return 0.0f;
+/// at cos = 1 for alpha below ~2e-4. sin^2 is h.x^2 + h.y^2, not (1 - cos)(1 + cos): near the
+/// normal cos rounds to steps of 6e-8 below 1, so that form resolves sin^2 only in steps of
+/// 1.2e-7, half of alpha^2 at alpha = 0.0005, and D near its peak came out up to 2.9x off.
+inline float ggx_d(Vec3f h, float alpha) {
+    if (h.z <= 0) return 0.0f;
     const float a2 = alpha * alpha;
-    const float cos2 = cos_h * cos_h;
-    const float sin2 = std::max(0.0f, (1.0f - cos_h) * (1.0f + cos_h));
-    const float k = sin2 + cos2 * a2;
+    const float sin2 = h.x * h.x + h.y * h.y;
+    const float k = sin2 + h.z * h.z * a2;
     return a2 / (kPi * k * k);
 }
 

@@ -806,10 +806,10 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf c2 = c * c;
             return c > 0 ? 2.0f * c / (c + vsqrt(c2 + alpha2 * (1.0f - c2))) : zero;
         };
-        auto ggx_d = [&](vf c) {
-            const vf c2 = c * c;
-            const vf sin2 = vmax(zero, (1.0f - c) * (1.0f + c));
-            const vf k = sin2 + c2 * alpha2;
+        // D of the half vector with sin^2 from its x and y, as mist's ggx_d (warp.h: from the
+        // cosine, sin^2 near the normal resolves only steps of 1.2e-7).
+        auto ggx_d = [&](vf sin2, vf c) {
+            const vf k = sin2 + c * c * alpha2;
             return c > 0 ? alpha2 / (kPi * k * k) : zero;
         };
         const vf g1_o = any_ggx ? g1(wo_z) : zero;
@@ -822,7 +822,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf hz = sz * inv_len;
             const vf wi_h = vmax(zero, (wi_x * sx + wi_y * sy + cos_i * sz) * inv_len);
             const vf m = 1.0f - wi_h, m2 = m * m, schlick = m2 * m2 * m;
-            const vf d = ggx_d(hz);
+            const vf d = ggx_d((sx * sx + sy * sy) * inv_len * inv_len, hz);
             const vf spec = has_h ? g1(cos_i) * g1_o * d / (4.0f * cos_i * wo_z) : zero;
             fr = (kr * kInvPi + (sr + (1.0f - sr) * schlick) * spec) * cos_i;
             fg = (kg * kInvPi + (sg + (1.0f - sg) * schlick) * spec) * cos_i;
@@ -848,8 +848,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             pdf = above ? pdf : zero;
         };
 
-        // Random numbers: a counter hash per lane and dimension, in mist's order (light pick
-        // when there are several lights, light sample, bounce).
+        // Random numbers (SampleNumbers: a counter hash, or Sobol'), per lane and dimension, in
+        // mist's order (light pick when there are several lights, light sample, bounce).
         vu dim = ldu(s.dim);
         const SampleNumbers rn{ldu(s.key), ldu(s.rev), sc.sobol_dim1_reversed};
         vf u_light = zero;

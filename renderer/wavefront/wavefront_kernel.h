@@ -14,9 +14,9 @@ namespace mist_wavefront {
 /// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong,
 /// GGX and Lambert materials, point lights (the course's attenuation) and quad lights (sampled by
 /// area, or by solid angle through mist's own code where mist's rule says so), picked uniformly
-/// or by power, a
-/// pinhole camera, NEE off, on or MIS (balance, or power with beta 2), hemisphere, cosine or BSDF
-/// bounces, Russian roulette, nothing emissive but the quad lights.
+/// or by power, a pinhole camera, NEE off, on or MIS (balance, or power with beta 2), hemisphere,
+/// cosine or BSDF bounces, Russian roulette, independent or Sobol' samples, nothing emissive but
+/// the quad lights.
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:

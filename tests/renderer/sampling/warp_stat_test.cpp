@@ -53,7 +53,7 @@ std::vector<WarpCase> warp_cases() {
         cases.push_back(
             {"GgxHalfVectorAlpha" + number_name(a),
              [a](Vec2f u, float) { return std::optional(sample_ggx_half_vector(u, a)); },
-             [a](Vec3f h) { return ggx_d(h.z, a) * std::max(0.0f, h.z); }});
+             [a](Vec3f h) { return ggx_d(h, a) * std::max(0.0f, h.z); }});
     }
     // Visible normals with density D_wo(h) = G1(wo) max(0, wo.h) D(h) / wo.z (Heitz 2018).
     for (float a : {0.05f, 0.5f}) {
@@ -67,7 +67,7 @@ std::vector<WarpCase> warp_cases() {
                      return std::optional(sample_ggx_visible_normal(wo, u, a));
                  },
                  [a, wo, g1](Vec3f h) {
-                     return g1 * std::max(0.0f, dot(wo, h)) * ggx_d(h.z, a) / wo.z;
+                     return g1 * std::max(0.0f, dot(wo, h)) * ggx_d(h, a) / wo.z;
                  }});
         }
     }

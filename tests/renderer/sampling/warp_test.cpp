@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cfloat>
 #include <cmath>
 #include <functional>
@@ -43,7 +44,7 @@ std::vector<Warp> warps() {
     for (float a : {0.05f, 0.3f, 1.0f, 2.0f}) {
         w.push_back({"ggx half vector alpha=" + std::to_string(a),
                      [a](Vec2f u) { return sample_ggx_half_vector(u, a); },
-                     [a](Vec3f h) { return ggx_d(h.z, a) * std::max(0.0f, h.z); }});
+                     [a](Vec3f h) { return ggx_d(h, a) * std::max(0.0f, h.z); }});
     }
     return w;
 }
@@ -100,10 +101,28 @@ TEST(Warp, GgxDistributionIsFiniteAtMinAlpha) {
     // at 1 / (pi alpha^2).
     const float a = Ggx::kMinAlpha;
     for (float cos_h : {1.0f, kOneMinus, 0.9999f}) {
-        const float d = ggx_d(cos_h, a);
+        const Vec3f h{std::sqrt(std::max(0.0f, 1.0f - cos_h * cos_h)), 0.0f, cos_h};
+        const float d = ggx_d(h, a);
         EXPECT_TRUE(std::isfinite(d)) << "ggx_d(" << cos_h << ", " << a << ") = " << d;
         EXPECT_LE(d, 1.0001f / (kPi * a * a)) << "cos_h = " << cos_h;
     }
+}
+
+TEST(Warp, GgxDistributionIsAccurateNearTheNormalAtTinyAlpha) {
+    // Half vectors within a few alpha of the normal at alpha = 0.0005 (the Veach plates'
+    // sharpest): D against the formula in double. With sin^2 = (1 - cos)(1 + cos) in float the
+    // worst of these was 2.9x off (sin^2 resolved in steps of 1.2e-7 = 0.48 alpha^2).
+    const float a = 0.0005f;
+    double worst = 0;
+    for (int i = 0; i <= 300; ++i) {
+        const double t = 0.01 * i * a;  // tan(theta_h), 0 to 3 alpha
+        const Vec3f h = normalize(Vec3f{float(t), 0.0f, 1.0f});
+        const double sin2 = t * t / (1 + t * t), cos2 = 1 / (1 + t * t), a2 = double(a) * a;
+        const double k = sin2 + cos2 * a2;
+        const double exact = a2 / (3.14159265358979323846 * k * k);
+        worst = std::max(worst, std::abs(double(ggx_d(h, a)) / exact - 1.0));
+    }
+    EXPECT_LT(worst, 1e-5) << "relative error of D";
 }
 
 TEST(Stratified, SampleStaysInItsCell) {
