@@ -252,10 +252,11 @@ class Column {
 struct Tables {
     Column geom_kind, geom_triangle_offset;
     Column kd[3], ks[3], shininess, specular_probability, is_ggx, reflects, alpha;
-    Column light_position[3], light_intensity[3], light_attenuation[3];
+    Column light_position[3], light_intensity[3], light_attenuation[3], light_directional;
     Column quad_ab[3], quad_ac[3], quad_normal[3], quad_error[3], quad_centre[3];
     Column quad_area, quad_near_distance2, quad_rule;
     Column light_pmf, light_keep, light_alias;  ///< by power only (KernelScene::light_pmf)
+    Column emission[3];  ///< only with emissive surfaces (KernelScene::material_emission)
 
     explicit Tables(const KernelScene& sc) {
         const uint32_t g = uint32_t(sc.geometry_count), m = uint32_t(sc.material_count);
@@ -276,6 +277,7 @@ struct Tables {
             quad_error[c].init(sc.quad_sample_error, q, 3, c);
             quad_centre[c].init(sc.quad_centre, q, 3, c);
         }
+        light_directional.init(sc.light_directional, l, 1, 0);
         shininess.init(sc.shininess, m, 1, 0);
         specular_probability.init(sc.specular_probability, m, 1, 0);
         is_ggx.init(sc.material_is_ggx, m, 1, 0), reflects.init(sc.material_reflects, m, 1, 0);
@@ -283,6 +285,8 @@ struct Tables {
         quad_area.init(sc.quad_area, q, 1, 0);
         quad_near_distance2.init(sc.quad_near_distance2, q, 1, 0);
         quad_rule.init(sc.quad_solid_angle_rule, q, 1, 0);
+        if (sc.material_emission)
+            for (uint32_t c = 0; c < 3; ++c) emission[c].init(sc.material_emission, m, 3, c);
         if (sc.light_pmf) {
             light_pmf.init(sc.light_pmf, l, 1, 0), light_keep.init(sc.light_keep, l, 1, 0);
             light_alias.init(sc.light_alias, l, 1, 0);
@@ -755,11 +759,44 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                           ldf(s.prev_z), ldf(s.prev_pdf), depth, beta_r, beta_g, beta_b});
             st(s.l_r, ldf(s.l_r) + e.r), st(s.l_g, ldf(s.l_g) + e.g), st(s.l_b, ldf(s.l_b) + e.b);
         }
+        if (sc.material_emission) {
+            // An emissive surface's light, found by this ray: counted fully at every depth under
+            // every NEE mode, as in mist's path_trace (it is not a light that NEE samples).
+            const vf zero_f = vf{};
+            st(s.l_r, ldf(s.l_r) + (surface_hit ? beta_r * t.emission[0](material) : zero_f));
+            st(s.l_g, ldf(s.l_g) + (surface_hit ? beta_g * t.emission[1](material) : zero_f));
+            st(s.l_b, ldf(s.l_b) + (surface_hit ? beta_b * t.emission[2](material) : zero_f));
+        }
 
-        // The geometric normal, unit, turned towards the viewer.
+        // The shading normal from the vertex normals, as mist's Scene::rebuild_hit: the
+        // barycentric blend, unit, on the geometric normal's side (none where it is zero).
+        vf nsx = zero, nsy = zero, nsz = zero;
+        vi smooth = vi{};
+        if (sc.vertex_normal_x && any(mesh_hit)) {
+            const float* nxs = sc.vertex_normal_x;
+            const float* nys = sc.vertex_normal_y;
+            const float* nzs = sc.vertex_normal_z;
+            nsx = gather(nxs, i0) * b0 + gather(nxs, i1) * u + gather(nxs, i2) * v;
+            nsy = gather(nys, i0) * b0 + gather(nys, i1) * u + gather(nys, i2) * v;
+            nsz = gather(nzs, i0) * b0 + gather(nzs, i1) * u + gather(nzs, i2) * v;
+            const vf len = vsqrt(nsx * nsx + nsy * nsy + nsz * nsz);
+            smooth = mesh_hit & (len > 0);
+            const vf inv = 1.0f / vmax(len, splat(1e-30f));
+            const vf orient = (nsx * gx + nsy * gy + nsz * gz) >= 0 ? inv : -inv;
+            nsx *= orient, nsy *= orient, nsz *= orient;
+        }
+        // The geometric normal, unit, turned towards the viewer, and the shading normal with it.
         const vf ginv = 1.0f / vsqrt(vmax(gx * gx + gy * gy + gz * gz, splat(1e-30f)));
         const vf side = (gx * dx + gy * dy + gz * dz) > 0 ? -ginv : ginv;
         gx *= side, gy *= side, gz *= side;
+        if (any(smooth)) {
+            const vf flip = side < 0 ? splat(-1.0f) : one;
+            nsx *= flip, nsy *= flip, nsz *= flip;
+            // mist's make_shading_point: an interpolated normal that faces away from the viewer
+            // (near silhouettes) is replaced by the geometric one.
+            smooth &= (nsx * dx + nsy * dy + nsz * dz) < 0;
+        }
+        nsx = smooth ? nsx : gx, nsy = smooth ? nsy : gy, nsz = smooth ? nsz : gz;
         const vf offset = kSpawnErrorMargin * (vabs(gx) * ex + vabs(gy) * ey + vabs(gz) * ez);
         const vf ox = px + gx * offset, oy = py + gy * offset, oz = pz + gz * offset;
         const vf kr = t.kd[0](material), kg = t.kd[1](material), kb = t.kd[2](material);
@@ -777,9 +814,11 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // with ks = 0 still has Schlick's Fresnel term at grazing angles).
         const vi reflects = surface_hit & (t.reflects.as_int(material) != 0);
         // The mirror direction of wo = -d about the normal, for the Phong lobe.
-        const vf cos_o = -(dx * gx + dy * gy + dz * gz);
-        const vf rx = 2.0f * cos_o * gx + dx, ry = 2.0f * cos_o * gy + dy,
-                 rz = 2.0f * cos_o * gz + dz;
+        // Shading is in the frame of the shading normal ns; the geometric normal g only
+        // offsets rays and keeps them on the viewer's side of the surface.
+        const vf cos_o = -(dx * nsx + dy * nsy + dz * nsz);
+        const vf rx = 2.0f * cos_o * nsx + dx, ry = 2.0f * cos_o * nsy + dy,
+                 rz = 2.0f * cos_o * nsz + dz;
         // mist's Phong::eval (times cos) and ::pdf for world direction w, cos_i = w . n > 0:
         // f cos = (kd / pi + ks (s + 2) / (2 pi) max(0, r . w)^s) cos_i,
         // pdf = (1 - t) cos_i / pi + t (s + 1) / (2 pi) max(0, r . w)^s.
@@ -796,10 +835,10 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // mist's Ggx::eval (times cos) and ::pdf (Walter et al. 2007 with a diffuse base,
         // renderer/materials/ggx.h), in the frame (f1, f2, n) around the normal.
         const vf alpha = t.alpha(material), alpha2 = alpha * alpha;
-        const vf nsign = gz >= 0 ? one : splat(-1.0f);
-        const vf na = -1.0f / (nsign + gz), nb = gx * gy * na;
-        const vf f1x = 1.0f + nsign * gx * gx * na, f1y = nsign * nb, f1z = -nsign * gx;
-        const vf f2x = nb, f2y = nsign + gy * gy * na, f2z = -gy;
+        const vf nsign = nsz >= 0 ? one : splat(-1.0f);
+        const vf na = -1.0f / (nsign + nsz), nb = nsx * nsy * na;
+        const vf f1x = 1.0f + nsign * nsx * nsx * na, f1y = nsign * nb, f1z = -nsign * nsx;
+        const vf f2x = nb, f2y = nsign + nsy * nsy * na, f2z = -nsy;
         const vf wo_x = -(dx * f1x + dy * f1y + dz * f1z), wo_y = -(dx * f2x + dy * f2y + dz * f2z);
         const vf wo_z = cos_o;
         auto g1 = [&](vf c) {
@@ -869,8 +908,10 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vi l = vi(lrow);
             const vf pmf = t.pick_probability(sc, lrow);
             const vi is_quad = l < sc.quad_light_count;
+            const vi is_directional = t.light_directional.as_int(lrow) != 0;
             const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
-            // The point light's position, or the quad light's corner, edges and normal.
+            // The point light's position, the directional light's direction (towards it), or the
+            // quad light's corner, edges and normal.
             const QuadLanes ql = quad_lanes(t, lrow, qrow);
             const vf lpx = ql.cx, lpy = ql.cy, lpz = ql.cz, abx = ql.abx, aby = ql.aby,
                      abz = ql.abz;
@@ -894,22 +935,28 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
             const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
             const vf yz = is_quad ? lpz + abz * s1 + acz * s2 : lpz;
-            const vf lx = yx - px, ly = yy - py, lz = yz - pz;
+            const vf lx = is_directional ? lpx : yx - px, ly = is_directional ? lpy : yy - py,
+                     lz = is_directional ? lpz : yz - pz;
             const vf dist2 = lx * lx + ly * ly + lz * lz;
-            const vf dist = vsqrt(dist2);
-            const vf inv_dist = 1.0f / vmax(dist, splat(1e-30f));
+            const vf inv_dist = 1.0f / vmax(vsqrt(dist2), splat(1e-30f));
             const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
-            const vf cos_s = wx * gx + wy * gy + wz * gz;        // at the surface
+            // A directional light is infinitely far, with no falloff (mist's DirectionalLight).
+            const vf dist = is_directional ? splat(kInfinity) : vsqrt(dist2);
+            const vf cos_s = wx * nsx + wy * nsy + wz * nsz;     // at the surface
             const vf cos_l = -(wx * nlx + wy * nly + wz * nlz);  // at a quad light
-            const vf falloff = t.light_attenuation[0](lrow) + t.light_attenuation[1](lrow) * dist +
-                               t.light_attenuation[2](lrow) * dist2;
+            const vf falloff = is_directional ? one
+                                              : t.light_attenuation[0](lrow) +
+                                                    t.light_attenuation[1](lrow) * dist +
+                                                    t.light_attenuation[2](lrow) * dist2;
             const vf area = t.quad_area(qrow);
             // Light sample density in solid angle, light choice included (1 for a point light:
             // its contribution is intensity / falloff, divided by the pmf).
             const vf pdf_quad = omega > 0 ? pmf / vmax(omega, splat(1e-30f))
                                           : pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
             const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
-            vi lit = wants_light & (cos_s > 0) & (dist > 0) & ok;
+            // mist's light_sample_contribution: the light above the geometric surface too.
+            vi lit =
+                wants_light & (cos_s > 0) & ((wx * gx + wy * gy + wz * gz) > 0) & (dist > 0) & ok;
             vf fr, fg, fb, pdf_brdf;
             bsdf(wx, wy, wz, cos_s, fr, fg, fb, pdf_brdf);
             // mist traces no shadow ray where the BSDF is black for the light's direction.
@@ -960,7 +1007,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         const vf rho = vsqrt(vmax(zero, 1.0f - z * z));
         const vf lxl = rho * cp, lyl = rho * sp, lzl = z;
         // Frame around the lobe's axis (Duff et al. 2017, branchless).
-        const vf axx = specular ? rx : gx, axy = specular ? ry : gy, axz = specular ? rz : gz;
+        const vf axx = specular ? rx : nsx, axy = specular ? ry : nsy, axz = specular ? rz : nsz;
         const vf sign = axz >= 0 ? one : splat(-1.0f);
         const vf a = -1.0f / (sign + axz);
         const vf b = axx * axy * a;
@@ -991,11 +1038,11 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf hx = hx0 * hinv, hy = hy0 * hinv, hz = hz0 * hinv;
             const vf two_oh = 2.0f * (wo_x * hx + wo_y * hy + wo_z * hz);
             const vf lx = two_oh * hx - wo_x, ly = two_oh * hy - wo_y, lz = two_oh * hz - wo_z;
-            nx = ggx_specular ? f1x * lx + f2x * ly + gx * lz : nx;
-            ny = ggx_specular ? f1y * lx + f2y * ly + gy * lz : ny;
-            nz = ggx_specular ? f1z * lx + f2z * ly + gz * lz : nz;
+            nx = ggx_specular ? f1x * lx + f2x * ly + nsx * lz : nx;
+            ny = ggx_specular ? f1y * lx + f2y * ly + nsy * lz : ny;
+            nz = ggx_specular ? f1z * lx + f2z * ly + nsz * lz : nz;
         }
-        const vf cos_n = nx * gx + ny * gy + nz * gz;
+        const vf cos_n = nx * nsx + ny * nsy + nz * nsz;
         vf fr, fg, fb, pdf_brdf;
         bsdf(nx, ny, nz, cos_n, fr, fg, fb, pdf_brdf);
         const vf pdf_dir = sc.brdf_sampling         ? pdf_brdf
@@ -1003,10 +1050,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                                                     : cos_n * kInvPi;
         const vf inv_pdf = 1.0f / vmax(pdf_dir, splat(1e-30f));
         vf wr = fr * inv_pdf, wg = fg * inv_pdf, wb = fb * inv_pdf;
-        const bool last_ray_useless = !sc.nee_off && !sc.mis;  // NEE on
+        // NEE on, and nothing but the lights emits.
+        const bool last_ray_useless = !sc.nee_off && !sc.mis && !sc.material_emission;
         vi bounce = reflects &
                     (last_ray_useless ? depth + 1 < sc.max_bounces : depth < sc.max_bounces) &
                     (cos_n > 0) & (pdf_dir > 0) & ((wr > 0) | (wg > 0) | (wb > 0)) &
+                    // mist's path_trace: no bounce below the geometric surface.
+                    ((nx * gx + ny * gy + nz * gz) > 0) &
                     // mist's is_valid_ray: a path whose next ray is not finite ends there.
                     finite(ox) & finite(oy) & finite(oz) & finite(nx) & finite(ny) & finite(nz) &
                     ((nx * nx + ny * ny + nz * nz) > 0);
@@ -1070,9 +1120,25 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 {found_light, found_light ? ldu(rh.hit.primID) : zero_u,
                  found_light ? ldf(rh.hit.u) : zero, found_light ? ldf(rh.hit.v) : zero, nx, ny, nz,
                  px, py, pz, pdf_dir, depth + 1, beta_r * wr, beta_g * wg, beta_b * wb});
-            st(s.l_r, ldf(s.l_r) + (found_light ? e.r : zero));
-            st(s.l_g, ldf(s.l_g) + (found_light ? e.g : zero));
-            st(s.l_b, ldf(s.l_b) + (found_light ? e.b : zero));
+            vf er = found_light ? e.r : zero, eg = found_light ? e.g : zero,
+               eb = found_light ? e.b : zero;
+            if (sc.material_emission) {
+                // An emissive surface found by the last ray: its material without the rebuild.
+                const vi kind = t.geom_kind.as_int(found_geom);
+                const vi found_mesh = found & (kind == int32_t(kGeometryMesh));
+                const vi found_sphere = found & (kind == int32_t(kGeometrySpheres));
+                const vu found_prim = found ? ldu(rh.hit.primID) : zero_u;
+                const vu found_tri =
+                    found_mesh ? vu(t.geom_triangle_offset.as_int(found_geom)) + found_prim
+                               : zero_u;
+                const vu m = found_sphere ? gather(sc.sphere_material, found_prim)
+                                          : gather(sc.triangle_material, found_tri);
+                const vi surface = found_mesh | found_sphere;
+                er += surface ? beta_r * wr * t.emission[0](m) : zero;
+                eg += surface ? beta_g * wg * t.emission[1](m) : zero;
+                eb += surface ? beta_b * wb * t.emission[2](m) : zero;
+            }
+            st(s.l_r, ldf(s.l_r) + er), st(s.l_g, ldf(s.l_g) + eg), st(s.l_b, ldf(s.l_b) + eb);
             path_ends |= last;
         }
         if (any(path_ends)) finish_samples(film, s, path_ends, out);

@@ -11,12 +11,13 @@
 
 namespace mist_wavefront {
 
-/// What the kernel can render: triangle meshes with flat normals and spheres, modified Phong,
-/// GGX and Lambert materials, point lights (the course's attenuation) and quad lights (sampled by
-/// area, or by solid angle through mist's own code where mist's rule says so), picked uniformly
-/// or by power, a pinhole camera, NEE off, on or MIS (balance, or power with beta 2), hemisphere,
-/// cosine or BSDF bounces, Russian roulette, independent or Sobol' samples, nothing emissive but
-/// the quad lights.
+/// What the kernel can render: triangle meshes (flat, or shaded with interpolated vertex
+/// normals) and spheres, modified Phong, GGX and Lambert materials, point lights (the course's
+/// attenuation), directional lights and quad lights (sampled by area, or by solid angle through
+/// mist's own code where mist's rule says so), picked uniformly or by power, a pinhole camera,
+/// NEE off, on or MIS (balance, or power with beta 2; point and directional lights under NEE on
+/// or MIS only), hemisphere, cosine or BSDF bounces, Russian roulette, independent or Sobol'
+/// samples, emissive surfaces (found by rays only, as in mist: they are not lights to sample).
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
@@ -28,6 +29,11 @@ struct KernelScene {
     const float* vertex_x = nullptr;
     const float* vertex_y = nullptr;
     const float* vertex_z = nullptr;
+    /// Per vertex, its shading normal (unit, or zero where its mesh has none: flat there), as
+    /// mist's Scene::rebuild_hit interpolates it. Null: no mesh has vertex normals.
+    const float* vertex_normal_x = nullptr;
+    const float* vertex_normal_y = nullptr;
+    const float* vertex_normal_z = nullptr;
     const uint32_t* triangle_material = nullptr;  ///< per triangle
     /// Per material: mist's modified Phong (Lambert is ks = 0): kd, ks, the exponent and the
     /// probability of sampling the specular lobe (Phong::make's).
@@ -44,17 +50,22 @@ struct KernelScene {
     const int32_t* material_is_ggx = nullptr;
     const int32_t* material_reflects = nullptr;  ///< mist's Material::reflects(): not black
     const float* alpha = nullptr;
+    /// Per material, 3 floats: its emitted radiance (mist's Material::emission). Null: nothing
+    /// is emissive but the quad lights.
+    const float* material_emission = nullptr;
     int material_count = 0;
     float eye[3], cam_u[3], cam_v[3], cam_w[3];
     float tan_half_x = 1, tan_half_y = 1;
     int width = 1, height = 1;
     /// Lights, 3 floats per light and field unless said: quad lights first (light k is quad
-    /// light k, as in mist), then point lights.
+    /// light k, as in mist), then point and directional lights in the scene's order.
     int light_count = 0;
     int quad_light_count = 0;
-    const float* light_position = nullptr;     ///< point: position; quad: corner
-    const float* light_intensity = nullptr;    ///< point: intensity; quad: radiance
-    const float* light_attenuation = nullptr;  ///< point: constant, linear, quadratic
+    /// point: position; directional: unit direction towards the light; quad: corner
+    const float* light_position = nullptr;
+    const float* light_intensity = nullptr;      ///< point: intensity; otherwise radiance
+    const float* light_attenuation = nullptr;    ///< point: constant, linear, quadratic
+    const int32_t* light_directional = nullptr;  ///< 1 per light: 1 for a directional light
     const float* quad_edge_ab = nullptr;
     const float* quad_edge_ac = nullptr;
     const float* quad_normal = nullptr;        ///< the emitting side
@@ -83,6 +94,9 @@ struct KernelScene {
                        const float direction[3], float t, float p[3], float p_error[3],
                        float normal[3], uint32_t* material) = nullptr;
     const void* sphere_user = nullptr;
+    /// Per sphere (the primitives of the one sphere geometry), its material: for the emission of
+    /// the last bounce's hits, which are not rebuilt. Null where material_emission is.
+    const uint32_t* sphere_material = nullptr;
     int max_bounces = 5;
     bool nee_off = false;              ///< no light samples: emission found by bounces counts fully
     bool mis = false;                  ///< MIS (else NEE on: emission found by bounces counts 0)

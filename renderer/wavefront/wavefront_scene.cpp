@@ -41,20 +41,22 @@ std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
     if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
         return "the power heuristic's exponent is not 2";
     if (s.light_samples != 1) return "light_samples is not 1";
-    if (scene.features.has_emissive_surfaces) return "the scene has emissive surfaces";
     if (scene.lights.empty()) return "the scene has no light";
+    // mist samples every delta light at every vertex under NEE off (direct_light_delta_only);
+    // the kernel traces one shadow ray per vertex.
     for (const Light& l : scene.lights) {
-        if (l.type == LightType::Directional) return "a light is directional";
         if (l.type == LightType::Point && s.nee == NeeMode::Off)
             return "a point light with nexteventestimation off";
+        if (l.type == LightType::Directional && s.nee == NeeMode::Off)
+            return "a directional light with nexteventestimation off";
     }
-    for (const MeshData& mesh : scene.meshes)
-        if (!mesh.normals.empty()) return "a mesh has vertex normals";
     return {};
 }
 
 WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     uint32_t triangles = 0, vertices = 0;
+    bool vertex_normals = false;
+    for (const MeshData& mesh : scene.meshes) vertex_normals |= !mesh.normals.empty();
     for (const GeometryRecord& g : scene.geometries) {
         m_geom_offset.push_back(triangles);
         m_geom_kind.push_back(g.kind == GeometryKind::QuadLights ? wf::kGeometryQuadLights
@@ -67,6 +69,13 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
         for (uint32_t m : mesh.triangle_materials) m_triangle_material.push_back(m);
         for (const Vec3f& p : mesh.positions)
             m_vx.push_back(p.x), m_vy.push_back(p.y), m_vz.push_back(p.z);
+        if (vertex_normals) {
+            // Zero normals for a mesh without any: the kernel shades it flat, as mist does.
+            for (size_t i = 0; i < mesh.positions.size(); ++i) {
+                const Vec3f n = mesh.normals.empty() ? Vec3f{} : mesh.normals[i];
+                m_nx.push_back(n.x), m_ny.push_back(n.y), m_nz.push_back(n.z);
+            }
+        }
         triangles += uint32_t(mesh.triangles.size());
         vertices += uint32_t(mesh.positions.size());
     }
@@ -89,18 +98,25 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
         m_material_is_ggx.push_back(ggx ? 1 : 0);
         m_material_reflects.push_back(mat.reflects() ? 1 : 0);
         m_alpha.push_back(ggx ? mat.ggx.alpha : 1.0f);
+        for (int c = 0; c < 3; ++c) m_emission.push_back(mat.emission[c]);
     }
     // Lights as mist orders them (quad lights first); the quad tables get one dummy entry when
     // there is no quad light, so that the kernel's clamped gathers stay in bounds.
     const QuadLightSampling mode = s.quad_light_sampling;
     for (const Light& l : scene.lights) {
         const bool quad = l.type == LightType::Quad;
+        const bool point = l.type == LightType::Point;
         const QuadLight& q = l.quad;
         const Vec3f& error = q.sample_error();
+        m_light_directional.push_back(l.type == LightType::Directional ? 1 : 0);
         for (int i = 0; i < 3; ++i) {
-            m_light_position.push_back(quad ? q.corner[i] : l.point.position[i]);
-            m_light_intensity.push_back(quad ? q.radiance[i] : l.point.intensity[i]);
-            m_light_attenuation.push_back(quad ? (i == 0 ? 1.0f : 0.0f) : l.point.attenuation[i]);
+            m_light_position.push_back(quad    ? q.corner[i]
+                                       : point ? l.point.position[i]
+                                               : l.directional.direction[i]);
+            m_light_intensity.push_back(quad    ? q.radiance[i]
+                                        : point ? l.point.intensity[i]
+                                                : l.directional.radiance[i]);
+            m_light_attenuation.push_back(point ? l.point.attenuation[i] : i == 0 ? 1.0f : 0.0f);
             if (quad) {
                 m_quad_ab.push_back(q.edge_ab[i]), m_quad_ac.push_back(q.edge_ac[i]);
                 m_quad_normal.push_back(q.normal[i]), m_quad_error.push_back(error[i]);
@@ -124,6 +140,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     if (m_triangle_material.empty()) {  // no mesh: keep the triangle gathers in bounds too
         m_triangle_vertices.assign(3, 0), m_triangle_material.assign(1, 0);
         m_vx.assign(1, 0.0f), m_vy.assign(1, 0.0f), m_vz.assign(1, 0.0f);
+        if (vertex_normals) m_nx.assign(1, 0.0f), m_ny.assign(1, 0.0f), m_nz.assign(1, 0.0f);
     }
 
     wf::KernelScene& k = m_kernel;
@@ -136,12 +153,21 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.sphere_user = &scene;
     k.triangle_vertices = m_triangle_vertices.data();
     k.vertex_x = m_vx.data(), k.vertex_y = m_vy.data(), k.vertex_z = m_vz.data();
+    if (vertex_normals)
+        k.vertex_normal_x = m_nx.data(), k.vertex_normal_y = m_ny.data(),
+        k.vertex_normal_z = m_nz.data();
     k.kd_r = m_kd_r.data(), k.kd_g = m_kd_g.data(), k.kd_b = m_kd_b.data();
     k.ks_r = m_ks_r.data(), k.ks_g = m_ks_g.data(), k.ks_b = m_ks_b.data();
     k.shininess = m_shininess.data(), k.specular_probability = m_spec_p.data();
     k.material_is_ggx = m_material_is_ggx.data(), k.alpha = m_alpha.data();
     k.material_reflects = m_material_reflects.data();
     k.material_count = int(m_kd_r.size());
+    if (scene.features.has_emissive_surfaces) {
+        k.material_emission = m_emission.data();
+        for (const SphereData& sphere : scene.spheres) m_sphere_material.push_back(sphere.material);
+        if (m_sphere_material.empty()) m_sphere_material.assign(1, 0);  // gathers in bounds
+        k.sphere_material = m_sphere_material.data();
+    }
     const Camera& c = scene.camera;
     for (int i = 0; i < 3; ++i) {
         k.eye[i] = c.eye[i], k.cam_u[i] = c.u[i], k.cam_v[i] = c.v[i], k.cam_w[i] = c.w[i];
@@ -153,6 +179,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.light_position = m_light_position.data();
     k.light_intensity = m_light_intensity.data();
     k.light_attenuation = m_light_attenuation.data();
+    k.light_directional = m_light_directional.data();
     k.quad_edge_ab = m_quad_ab.data(), k.quad_edge_ac = m_quad_ac.data();
     k.quad_normal = m_quad_normal.data(), k.quad_area = m_quad_area.data();
     k.quad_sample_error = m_quad_error.data();

@@ -34,12 +34,13 @@ class WavefrontScene {
 
   private:
     std::vector<uint32_t> m_geom_offset, m_triangle_vertices, m_triangle_material;
-    std::vector<int32_t> m_geom_kind, m_material_is_ggx, m_material_reflects, m_solid_angle_rule;
-    std::vector<float> m_vx, m_vy, m_vz, m_kd_r, m_kd_g, m_kd_b, m_ks_r, m_ks_g, m_ks_b,
-        m_shininess, m_spec_p, m_alpha, m_light_position, m_light_intensity, m_light_attenuation,
-        m_quad_ab, m_quad_ac, m_quad_normal, m_quad_area, m_quad_error, m_quad_centre,
-        m_quad_near_distance2, m_light_pmf, m_light_keep;
-    std::vector<uint32_t> m_light_alias;
+    std::vector<int32_t> m_geom_kind, m_material_is_ggx, m_material_reflects, m_solid_angle_rule,
+        m_light_directional;
+    std::vector<float> m_vx, m_vy, m_vz, m_nx, m_ny, m_nz, m_kd_r, m_kd_g, m_kd_b, m_ks_r, m_ks_g,
+        m_ks_b, m_shininess, m_spec_p, m_alpha, m_light_position, m_light_intensity,
+        m_light_attenuation, m_quad_ab, m_quad_ac, m_quad_normal, m_quad_area, m_quad_error,
+        m_quad_centre, m_quad_near_distance2, m_light_pmf, m_light_keep, m_emission;
+    std::vector<uint32_t> m_light_alias, m_sphere_material;
     LightUser m_light_user;
     mist_wavefront::KernelScene m_kernel;
 };

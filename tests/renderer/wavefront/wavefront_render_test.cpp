@@ -60,10 +60,19 @@ TEST(WavefrontRender, RunsWhereItCanAndSaysWhyWhereItCannot) {
     }
     const Built directional = small_box("directional 0 1 1 0.3 0.3 0.3\n");
     EXPECT_EQ(wavefront_fallback_reason(*directional.scene, directional.loaded.settings),
-              "a light is directional");
+              "a directional light with nexteventestimation off");
+    const Built point_nee_off = small_box("point 0 1 1 1 1 1\n");
+    EXPECT_EQ(wavefront_fallback_reason(*point_nee_off.scene, point_nee_off.loaded.settings),
+              "a point light with nexteventestimation off");
+    // Rendered by the wavefront kernel since session 13 (their images: wavefront_*_image_test).
     const Built emissive = small_box("emission 0.5 0.2 0.1\n");
-    EXPECT_EQ(wavefront_fallback_reason(*emissive.scene, emissive.loaded.settings),
-              "the scene has emissive surfaces");
+    EXPECT_EQ(wavefront_fallback_reason(*emissive.scene, emissive.loaded.settings), "");
+    const Built smooth = small_box(
+        "maxvertnorms 3\nvertexnormal 0 0 0 0 1 0\n"
+        "vertexnormal 1 0 0 0 1 0\nvertexnormal 0 0 1 0 1 0\n"
+        "trinormal 0 1 2\n");
+    ASSERT_FALSE(smooth.scene->meshes.empty());
+    EXPECT_EQ(wavefront_fallback_reason(*smooth.scene, smooth.loaded.settings), "");
 }
 
 TEST(WavefrontRender, TakesSamplesOnlyInActivePixelsAndCountsThem) {

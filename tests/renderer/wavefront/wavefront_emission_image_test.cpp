@@ -1,0 +1,106 @@
+// The wavefront kernel's emissive surfaces (a material's emission on ordinary geometry: found
+// by rays only, not sampled as lights), in a room lit by a quad light with an emissive panel
+// (triangles) and an emissive sphere: under NEE off, NEE on and MIS (1 and 4 bounces) its image
+// agrees with the specialised kernel's by a Z-test per 4 x 4 block at alpha 0.01 Šidák-corrected,
+// at >= 99.75 % of blocks, and of the whole image. Planted in the kernel, each of these failed:
+//  - the ray of the last bounce not traced under NEE on (as without emissive surfaces, where it
+//    could find nothing that counts): 45 of 160 blocks under NEE on, max |Z| 14;
+//  - no surface emission added for the last bounce's ray (traced and finished in the same round,
+//    without a rebuild of its hit): that and 153 of 160 blocks under MIS with 1 bounce, max |Z|
+//    58.
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cstdio>
+#include <memory>
+#include <string>
+
+#include "renderer/wavefront/wavefront_render.h"
+#include "tests/support/image_compare.h"
+#include "tests/support/render_helpers.h"
+
+namespace mist {
+namespace {
+
+std::unique_ptr<Scene> glowing_room(test::LoadedScene& loaded) {
+    loaded = test::load_test_text(R"(size 64 40
+camera 0 0.9 3 0 0.5 0 0 1 0 45
+integrator pathtracer
+quadLight 0.4 1.8 -0.6 0 0 0.3 0.3 0 0 12 12 12
+maxverts 12
+vertex -3 0 -1
+vertex 3 0 -1
+vertex 3 0 3
+vertex -3 0 3
+vertex -3 3 -1
+vertex 3 3 -1
+diffuse 0.6 0.6 0.6
+specular 0.2 0.2 0.2
+shininess 30
+tri 0 2 1
+tri 0 3 2
+specular 0 0 0
+tri 0 1 5
+tri 0 5 4
+vertex -1.2 0.2 -0.9
+vertex -0.4 0.2 -0.9
+vertex -0.4 1.0 -0.9
+vertex -1.2 1.0 -0.9
+diffuse 0.2 0.2 0.2
+emission 3 2 0.5
+tri 6 7 8
+tri 6 8 9
+diffuse 0.5 0.5 0.5
+emission 0.6 0.1 0.1
+sphere 0.3 0.3 0 0.3
+emission 0 0 0
+)");
+    return build_scene(loaded.desc);
+}
+
+Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
+                 const char* nee, const char* max_depth, uint64_t seed) {
+    test::LoadedScene s = base;
+    test::RenderOverrides o;
+    o.spp = 512;
+    o.seed = seed;
+    o.settings = {{"kernel", kernel},
+                  {"nee", nee},
+                  {"importance_sampling", "brdf"},
+                  {"max_depth", max_depth}};
+    test::apply_overrides(s, o);
+    return test::render(scene, s.settings);
+}
+
+TEST(WavefrontEmission, EmissiveSurfacesMatchTheSpecialisedKernel) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = glowing_room(base);
+    ASSERT_TRUE(scene->features.has_emissive_surfaces);
+    ASSERT_EQ(wavefront_fallback_reason(*scene, base.settings), "");
+
+    const struct {
+        const char* nee;
+        const char* max_depth;
+    } cases[] = {{"off", "3"}, {"on", "2"}, {"mis", "1"}, {"mis", "4"}};
+    uint64_t seed = 1;
+    for (const auto& c : cases) {
+        SCOPED_TRACE(std::string("nee ") + c.nee + ", max_depth " + c.max_depth);
+        const Film reference = render_room(*scene, base, "specialized", c.nee, c.max_depth, seed++);
+        const Film image = render_room(*scene, base, "wavefront", c.nee, c.max_depth, seed++);
+        const test::EstimateImage img = test::estimate_from_film(image);
+        const test::EstimateImage ref = test::estimate_from_film(reference);
+        const test::ZTestResult blocks =
+            test::z_test(test::block_average(img, 4), test::block_average(ref, 4));
+        const int all = std::max(img.width, img.height);
+        const test::ZTestResult whole =
+            test::z_test(test::block_average(img, all), test::block_average(ref, all));
+        std::printf("nee %s, max_depth %s: blocks %s\nwhole image %s\n", c.nee, c.max_depth,
+                    blocks.summary().c_str(), whole.summary().c_str());
+        EXPECT_GE(blocks.pass_fraction(), 0.9975);
+        EXPECT_EQ(whole.passed, whole.tested);
+    }
+}
+
+}  // namespace
+}  // namespace mist
