@@ -86,19 +86,31 @@ class Sampler {
     uint32_t m_dimension = 0;
 };
 
+/// The side of stratified_2d's grid for n samples: the largest square not above n.
+inline int strata_side(int n) {
+    int side = 1;
+    while ((side + 1) * (side + 1) <= n) ++side;
+    return side;
+}
+
+/// The floats whose exact values lie in cell `cell` of [0, 1) cut in `side` equal cells:
+/// (c + u) / side can round across a cell edge (e.g. (1 + 0x1.fffffep-1) / 3 == 2/3 in float,
+/// 5/6 rounds below 5/6), so stratified_2d clamps to these.
+inline Vec2f stratum_bounds(int cell, int side) {
+    float lo = float(cell) / float(side), hi = float(cell + 1) / float(side);
+    while (double(lo) * side < double(cell)) lo = std::nextafter(lo, 1.0f);
+    while (double(hi) * side >= double(cell + 1)) hi = std::nextafter(hi, 0.0f);
+    return {lo, hi};
+}
+
 /// Sample `k` of `n` stratified on a sqrt(n) x sqrt(n) grid (jittered in its cell); samples
 /// beyond the largest square are left uniform. Unbiased for any n.
 inline Vec2f stratified_2d(int k, int n, Vec2f u) {
-    int side = 1;
-    while ((side + 1) * (side + 1) <= n) ++side;
+    const int side = strata_side(n);
     if (k >= side * side) return u;
-    // (c + u) / side can round across a cell edge (e.g. (1 + 0x1.fffffep-1) / 3 == 2/3 in
-    // float, 5/6 rounds below 5/6): clamp to the floats whose exact values lie in the cell.
     const auto jitter = [side](int cell, float v) {
-        float lo = float(cell) / float(side), hi = float(cell + 1) / float(side);
-        while (double(lo) * side < double(cell)) lo = std::nextafter(lo, 1.0f);
-        while (double(hi) * side >= double(cell + 1)) hi = std::nextafter(hi, 0.0f);
-        return std::clamp((float(cell) + v) / float(side), lo, hi);
+        const Vec2f b = stratum_bounds(cell, side);
+        return std::clamp((float(cell) + v) / float(side), b.x, b.y);
     };
     return {jitter(k % side, u.x), jitter(k / side, u.y)};
 }

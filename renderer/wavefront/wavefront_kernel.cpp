@@ -65,6 +65,9 @@ inline vf vabs(vf x) {
 inline vf vmax(vf a, vf b) {
     return a > b ? a : b;
 }
+inline vf vmin(vf a, vf b) {
+    return a < b ? a : b;
+}
 /// -1 where x is finite (not NaN or infinite), 0 elsewhere.
 inline vi finite(vf x) {
     return vabs(x) < kInfinity;
@@ -377,7 +380,8 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
                                                         const EmissionQuery& q) {
     const vf zero = vf{}, one = splat(1.0f);
     const vu light = q.light_hit ? q.prim >> 1 : vu{};
-    const vf pmf = t.pick_probability(sc, light);
+    // Light sampling's density, n light samples in all (mist's path_trace: n pmf pdf).
+    const vf pmf = t.pick_probability(sc, light) * float(sc.light_samples);
     const QuadLanes ql = quad_lanes(t, light, light);
     const vf cx = ql.cx, cy = ql.cy, cz = ql.cz, abx = ql.abx, aby = ql.aby, abz = ql.abz;
     const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny, nlz = ql.nz;
@@ -888,22 +892,39 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         };
 
         // Random numbers (SampleNumbers: a counter hash, or Sobol'), per lane and dimension, in
-        // mist's order (light pick when there are several lights, light sample, bounce).
-        vu dim = ldu(s.dim);
+        // mist's order: per light sample the light pick (when there are several lights) and the
+        // point on the light, then the bounce and the roulette.
+        const vu dim = ldu(s.dim);
         const SampleNumbers rn{ldu(s.key), ldu(s.rev), sc.sobol_dim1_reversed};
-        vf u_light = zero;
-        if (sc.light_count > 1) u_light = rn.get1(dim), dim += 1u;
-        vf ul1, ul2, u1, u2;
-        rn.get2(dim, ul1, ul2);
-        rn.get2(dim + 2u, u1, u2);
-        const vf u_lobe = rn.get1(dim + 4u);
-        const vf u_rr = rn.get1(dim + 5u);
-        st(s.dim, dim + 6u);
+        const uint32_t light_dims = sc.light_count > 1 ? 3u : 2u;
+        const vu bounce_dim = dim + uint32_t(sc.light_samples) * light_dims;
+        vf u1, u2;
+        rn.get2(bounce_dim, u1, u2);
+        const vf u_lobe = rn.get1(bounce_dim + 2u);
+        const vf u_rr = rn.get1(bounce_dim + 3u);
+        st(s.dim, bounce_dim + 4u);
 
-        // NEE: one light picked uniformly or by power; a point light's one sample or a quad
-        // light's area sample, the shadow ray's ends offset as mist's spawn_shadow_ray(_towards)
-        // does.
-        {
+        // NEE: light_samples times one light picked uniformly or by power; a point or
+        // directional light's one sample or a quad light's area sample, the shadow ray's ends
+        // offset as mist's spawn_shadow_ray(_towards) does; each sample's shadow rays traced as
+        // one packet. With n samples each counts 1 / n, and its MIS weight takes n times its
+        // pdf (mist's direct_light_one_light: Veach 1997, eq. 9.13).
+        const float n_samples = float(sc.light_samples);
+        for (int k = 0; k < (sc.nee_off ? 0 : sc.light_samples); ++k) {
+            const vu dk = dim + uint32_t(k) * light_dims;
+            vf u_light = zero;
+            if (sc.light_count > 1) u_light = rn.get1(dk);
+            vf ul1, ul2;
+            rn.get2(sc.light_count > 1 ? dk + 1u : dk, ul1, ul2);
+            if (sc.light_stratum && k < sc.light_strata_side * sc.light_strata_side) {
+                // mist's stratified_2d: sample k in cell (k mod side, k / side) of a side x side
+                // grid, clamped to the floats whose exact values lie in the cell.
+                float cell[6];
+                sc.light_stratum(sc.light_strata_side, k, cell);
+                const float side = float(sc.light_strata_side);
+                ul1 = vmin(vmax((cell[0] + ul1) / side, splat(cell[2])), splat(cell[3]));
+                ul2 = vmin(vmax((cell[1] + ul2) / side, splat(cell[4])), splat(cell[5]));
+            }
             const vu lrow = t.pick_light(sc, u_light);
             const vi l = vi(lrow);
             const vf pmf = t.pick_probability(sc, lrow);
@@ -965,9 +986,11 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                                 : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
                                                          : cos_s * kInvPi;
             const vf w =
-                sc.mis ? (is_quad ? mis_weight(pdf_quad, pdf_bsdf, sc.balance) : one) : one;
+                sc.mis ? (is_quad ? mis_weight(n_samples * pdf_quad, pdf_bsdf, sc.balance) : one)
+                       : one;
             const vf scale =
-                lit ? w / (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f))) : zero;
+                lit ? w / (n_samples * (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f))))
+                    : zero;
             st(contrib_r, beta_r * fr * t.light_intensity[0](lrow) * scale);
             st(contrib_g, beta_g * fg * t.light_intensity[1](lrow) * scale);
             st(contrib_b, beta_b * fb * t.light_intensity[2](lrow) * scale);
@@ -989,6 +1012,18 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                    ((sdx * sdx + sdy * sdy + sdz * sdz) > 0) & ~(tfar < 0);
             st(shadow_valid, lit);
             set_rays(shadow, ox, oy, oz, sdx, sdy, sdz, tfar);
+
+            int shadows = 0;
+            for (int lane = 0; lane < kLanes; ++lane) shadows += shadow_valid[lane] != 0;
+            if (shadows > 0) {
+                record_rays(record, shadow, shadow_valid, shadow_kind);
+                occluded(sc, shadow_valid, context, shadow);
+                out.rays += uint64_t(shadows);
+                const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
+                st(s.l_r, ldf(s.l_r) + (add ? ldf(contrib_r) : zero));
+                st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero));
+                st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero));
+            }
         }
 
         // Bounce: a cosine sample around the normal, or (BSDF sampling, the specular lobe
@@ -1084,20 +1119,6 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         st(s.depth, depth - bounce);  // bounce is -1 where true
         st(s.camera, vi{});
         const vi ends = live & ~bounce;
-
-        // Shadow rays.
-        int shadows = 0;
-        for (int k = 0; k < kLanes; ++k) shadows += shadow_valid[k] != 0;
-        if (shadows > 0) {
-            record_rays(record, shadow, shadow_valid, shadow_kind);
-            occluded(sc, shadow_valid, context, shadow);
-            out.rays += uint64_t(shadows);
-            const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
-            const vf zero_f = vf{};
-            st(s.l_r, ldf(s.l_r) + (add ? ldf(contrib_r) : zero_f));
-            st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero_f));
-            st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero_f));
-        }
 
         // A bounce whose ray is its path's last (traced under MIS and NEE off only) can find
         // nothing but emission: traced now, its lane's path ends in this round, instead of

@@ -16,8 +16,9 @@ namespace mist_wavefront {
 /// attenuation), directional lights and quad lights (sampled by area, or by solid angle through
 /// mist's own code where mist's rule says so), picked uniformly or by power, a pinhole camera,
 /// NEE off, on or MIS (balance, or power with beta 2; point and directional lights under NEE on
-/// or MIS only), hemisphere, cosine or BSDF bounces, Russian roulette, independent or Sobol'
-/// samples, emissive surfaces (found by rays only, as in mist: they are not lights to sample).
+/// or MIS only) with any number of light samples, stratified or not, hemisphere, cosine or BSDF
+/// bounces, Russian roulette, independent or Sobol' samples, emissive surfaces (found by rays
+/// only, as in mist: they are not lights to sample).
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
@@ -97,6 +98,14 @@ struct KernelScene {
     /// Per sphere (the primitives of the one sphere geometry), its material: for the emission of
     /// the last bounce's hits, which are not rebuilt. Null where material_emission is.
     const uint32_t* sphere_material = nullptr;
+    /// Light samples per vertex (NEE on or MIS). With light_stratify and more than one, mist's
+    /// stratified_2d: sample k < side^2 (side^2 the largest square not above light_samples; the
+    /// rest are not stratified) lies in cell (k mod side, k / side) of a side x side grid, and
+    /// light_stratum gives that cell's column and row and the bounds (lo, hi) of its x and y,
+    /// once per sample and round. Null: not stratified.
+    int light_samples = 1;
+    void (*light_stratum)(int side, int k, float cell[6]) = nullptr;
+    int light_strata_side = 1;
     int max_bounces = 5;
     bool nee_off = false;              ///< no light samples: emission found by bounces counts fully
     bool mis = false;                  ///< MIS (else NEE on: emission found by bounces counts 0)

@@ -41,7 +41,8 @@ PixelStats pixel_stats(const wf::PixelAccumulator& a) {
 /// Every ray of a tile, up to 2 per bounce plus the camera ray per sample, or the first 2^18
 /// of them where roulette allows very long paths.
 size_t record_capacity(const wf::KernelScene& k, const wf::TileRequest& t) {
-    const size_t per_sample = size_t(2 * std::max(k.max_bounces, 0) + 1);
+    // Per bounce its ray and light_samples shadow rays, and the camera ray.
+    const size_t per_sample = size_t((k.light_samples + 1) * std::max(k.max_bounces, 0) + 1);
     return std::min<size_t>(size_t(t.x1 - t.x0) * size_t(t.y1 - t.y0) * t.sample_count * per_sample,
                             size_t(1) << 18);
 }

@@ -1,5 +1,8 @@
 #include "renderer/wavefront/wavefront_scene.h"
 
+#include <algorithm>
+
+#include "renderer/sampling/sampler.h"
 #include "renderer/sampling/sobol.h"
 #include "renderer/scene/surface_hit.h"
 
@@ -33,6 +36,13 @@ float quad_solid_angle_for_kernel(const void* user, int light, const float p[3],
     return r.solid_angle;
 }
 
+/// mist's stratified_2d cell of sample k (KernelScene::light_stratum).
+void light_stratum_for_kernel(int side, int k, float cell[6]) {
+    const Vec2f bx = stratum_bounds(k % side, side), by = stratum_bounds(k / side, side);
+    cell[0] = float(k % side), cell[1] = float(k / side);
+    cell[2] = bx.x, cell[3] = bx.y, cell[4] = by.x, cell[5] = by.y;
+}
+
 }  // namespace
 
 std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
@@ -40,7 +50,6 @@ std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
     if (s.technique_aovs) return "technique_aovs is on";
     if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
         return "the power heuristic's exponent is not 2";
-    if (s.light_samples != 1) return "light_samples is not 1";
     if (scene.lights.empty()) return "the scene has no light";
     // mist samples every delta light at every vertex under NEE off (direct_light_delta_only);
     // the kernel traces one shadow ray per vertex.
@@ -200,6 +209,11 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.quad_solid_angle = quad_solid_angle_for_kernel;
     m_light_user = {&scene, mode};
     k.light_user = &m_light_user;
+    k.light_samples = std::max(s.light_samples, 1);
+    if (s.light_stratify && k.light_samples > 1) {
+        k.light_stratum = light_stratum_for_kernel;
+        k.light_strata_side = strata_side(k.light_samples);
+    }
     k.max_bounces = s.max_depth < 0 ? kMaxPathBounces : s.max_depth;
     k.nee_off = s.nee == NeeMode::Off;
     k.mis = s.nee == NeeMode::Mis;

@@ -138,15 +138,15 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
                     read_image(scratch("wavefront2.exr")).pixels);
     }
     // What it cannot render: the specialised kernel renders, and says why.
-    r = render("--set light_samples=2", scratch("wavefront-two-light-samples.exr"));
+    r = render("--set technique_aovs=on", scratch("wavefront-technique-aovs.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
     EXPECT_EQ(j["kernel"], "specialized");
     if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "light_samples is not 1");
-        EXPECT_NE(r.output.find("kernel=wavefront: the specialised kernel renders: light_samples "
-                                "is not 1"),
-                  std::string::npos)
+        EXPECT_EQ(j["kernel_fallback"], "technique_aovs is on");
+        EXPECT_NE(
+            r.output.find("kernel=wavefront: the specialised kernel renders: technique_aovs is on"),
+            std::string::npos)
             << r.output;
     }
     // A misspelt kernel is refused with the choices.
@@ -169,12 +169,12 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
     EXPECT_EQ(j["kernel"], runs ? "wavefront" : "specialized");
     EXPECT_TRUE(read_image(scratch("auto.exr")).pixels ==
                 read_image(scratch("wavefront1.exr")).pixels);
-    r = plain("--set light_samples=2");
+    r = plain("--set technique_aovs=on");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
     EXPECT_EQ(j["kernel"], "specialized");
     if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "light_samples is not 1");
+        EXPECT_EQ(j["kernel_fallback"], "technique_aovs is on");
     }
     EXPECT_EQ(r.output.find("kernel=wavefront:"), std::string::npos) << r.output;
 }

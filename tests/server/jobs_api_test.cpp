@@ -201,9 +201,9 @@ TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
     json body = cornell_job(32, 32, 8);
     body["settings"]["kernel"] = "wavefront";
     const int64_t id = job_id(server.submit(body));
-    json two_samples = body;  // light_samples 2: what the wavefront kernel does not take
-    two_samples["settings"]["light_samples"] = 2;
-    const int64_t id_two = job_id(server.submit(two_samples));
+    json with_aovs = body;  // technique AOVs: what the wavefront kernel does not write
+    with_aovs["settings"]["technique_aovs"] = true;
+    const int64_t id_aovs = job_id(server.submit(with_aovs));
     const json j = server.wait_status(id, "succeeded");
     expect_succeeded_resource(j, 32, 32, 8, "/v1/jobs/" + std::to_string(id));
     EXPECT_EQ(j["settings"]["kernel"], "wavefront");
@@ -216,7 +216,7 @@ TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
     }
     fs::create_directories(dir / "w");
     fetch_and_check_images(server, j, 32, 32, 8, dir / "w");
-    const json js = server.wait_status(id_two, "succeeded");
+    const json js = server.wait_status(id_aovs, "succeeded");
     EXPECT_EQ(js["stats"]["kernel"], "specialized");
     EXPECT_TRUE(js["stats"]["kernel_fallback"].is_string()) << js["stats"].dump();
     EXPECT_EQ(server.terminate(), 0);

@@ -43,7 +43,6 @@ TEST(WavefrontRender, RunsWhereItCanAndSaysWhyWhereItCannot) {
     EXPECT_TRUE(render_pass(*b.scene, b.loaded.settings, film, 0, 2).wavefront);
 
     const std::vector<std::pair<std::vector<SettingAssignment>, std::string>> refused = {
-        {{{"light_samples", "2", "t"}}, "light_samples is not 1"},
         {{{"technique_aovs", "on", "t"}}, "technique_aovs is on"},
         {{{"nee", "mis", "t"}, {"mis_power", "3", "t"}}, "the power heuristic's exponent is not 2"},
         {{{"integrator", "direct", "t"}}, "the integrator is not pathtracer"},
