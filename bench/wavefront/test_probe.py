@@ -1,8 +1,8 @@
 #!/usr/bin/env python3
 """ctest wavefront_probe: the probe's 8-wide kernel renders what mist renders (its own Z-test of
 the two images, which exits 1 when they differ), with a point light and NEE, with a quad light
-and MIS, with Phong lobes, on all five of mist bench's scenes, on OBJ meshes with vertex normals, with
-packets and with single rays, and the
+and MIS, with Phong lobes, on all five of mist bench's scenes, on OBJ meshes with vertex normals, with a
+directional light (NEE on and off, two light samples), with packets and with single rays, and the
 probe refuses what the kernel cannot render and bad arguments with exit code 2 and a message.
 Times are printed by the probe but never checked: it is a benchmark."""
 import argparse
@@ -74,20 +74,18 @@ def main():
     expect(r.returncode == 0 and ": agree" in r.stdout, "meshes.json: images agree", r)
 
     with tempfile.TemporaryDirectory() as tmp:
-        # A directional light beside the point light, NEE on (since session 13); under NEE off
-        # mist samples every delta light at every vertex, which the kernel does not.
-        directional = pathlib.Path(tmp) / "directional.test"
-        directional.write_text(SCENE.read_text() + "\ndirectional 0 1 1 0.3 0.3 0.3\n")
-        r = run(probe, directional, "--spp", 4, *quick)
-        expect(r.returncode == 0 and ": agree" in r.stdout, "directional light: images agree", r)
-        nee_off = pathlib.Path(tmp) / "nee_off.test"
-        nee_off.write_text(SCENE.read_text() + "\nnexteventestimation off\n")
-        for scene, why in ((ROOT / "scenes" / "whitted_table.test",
-                            "the integrator is not pathtracer"),
-                           (nee_off, "a point light with nexteventestimation off")):
-            r = run(probe, scene, "--spp", 2)
-            expect(r.returncode == 2 and f"cannot render it: {why}" in r.stderr,
-                   f"{scene.name} refused", r)
+        # A directional light beside the point light (since session 13), under NEE on and off
+        # (where every delta light is sampled at every vertex), and two light samples.
+        for name, extra in (("directional", ""),
+                            ("directional_nee_off", "nexteventestimation off\n"),
+                            ("two_light_samples", "lightsamples 2\n")):
+            scene = pathlib.Path(tmp) / f"{name}.test"
+            scene.write_text(SCENE.read_text() + "\ndirectional 0 1 1 0.3 0.3 0.3\n" + extra)
+            r = run(probe, scene, "--spp", 4, *quick)
+            expect(r.returncode == 0 and ": agree" in r.stdout, f"{name}: images agree", r)
+    r = run(probe, ROOT / "scenes" / "whitted_table.test", "--spp", 2)
+    expect(r.returncode == 2 and "cannot render it: the integrator is not pathtracer" in r.stderr,
+           "whitted_table.test refused", r)
     r = run(probe, ROOT / "no-such-scene.test")
     expect(r.returncode == 2 and "no-such-scene.test" in r.stderr, "missing file refused", r)
     for bad in (["--spp", "x"], ["--spp", "1"], ["--spp", "4x"], ["--min-seconds", "-1"],

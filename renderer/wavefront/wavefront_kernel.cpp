@@ -6,13 +6,14 @@
 //
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_scene.cpp
 // checks them): the same estimator (emission found by a ray, weighted against light sampling
-// under MIS; NEE to one light picked uniformly or by power, point lights, quad lights sampled by
-// area or, where mist's rule says so, by solid angle through mist's own code; hemisphere, cosine or
-// Phong bounces with weight f cos / pdf; mist's roulette; under NEE on the last bounce's ray not
-// traced), the same hit-point rebuild and ray offsets (pbrt-v4 section 6.8.6; spheres through
-// mist's own sphere_hit), but its own random numbers (a counter hash per sample and dimension, or
-// under sampler=sobol its own hashes seeding mist's padded Owen-scrambled Sobol'), so its image
-// agrees with mist's within noise, not bit for bit.
+// under MIS; NEE to light_samples lights picked uniformly or by power, point and directional
+// lights, quad lights sampled by area or, where mist's rule says so, by solid angle through mist's
+// own code; under NEE off every delta light; hemisphere, cosine or BSDF bounces with weight
+// f cos / pdf in the shading normal's frame; mist's roulette; under NEE on, with nothing emissive
+// but the lights, the last bounce's ray not traced), the same hit-point rebuild and ray offsets
+// (pbrt-v4 section 6.8.6; spheres through mist's own sphere_hit), but its own random numbers (a
+// counter hash per sample and dimension, or under sampler=sobol its own hashes seeding mist's
+// padded Owen-scrambled Sobol'), so its image agrees with mist's within noise, not bit for bit.
 #include "renderer/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
@@ -71,13 +72,6 @@ inline vf vmin(vf a, vf b) {
 /// -1 where x is finite (not NaN or infinite), 0 elsewhere.
 inline vi finite(vf x) {
     return vabs(x) < kInfinity;
-}
-/// MIS weight of technique f against g, one sample each (mist's balance_heuristic and
-/// power_heuristic with beta 2): 0 where pdf_f is 0, 1 where pdf_g is 0.
-inline vf mis_weight(vf pdf_f, vf pdf_g, bool balance) {
-    const vf ratio = pdf_g / (pdf_f > 0 ? pdf_f : vf{} + 1.0f);
-    const vf w = 1.0f / (1.0f + (balance ? ratio : ratio * ratio));
-    return pdf_f > 0 ? (pdf_g > 0 ? w : vf{} + 1.0f) : vf{};
 }
 inline vf gather(const float* base, vu index) {
     return vf(_mm256_i32gather_ps(base, __m256i(index), 4));
@@ -221,6 +215,15 @@ inline vf vpow(vf x, vf s) {
     return x > 0 ? vexp2(s * vlog2(x > 0 ? x : vf{} + 1.0f)) : vf{};
 }
 
+/// MIS weight of technique f against g, one sample each (mist's balance_heuristic and
+/// power_heuristic, 1 / (1 + (g / f)^beta)): 0 where pdf_f is 0, 1 where pdf_g is 0.
+inline vf mis_weight(vf pdf_f, vf pdf_g, bool balance, float beta) {
+    const vf ratio = pdf_g / (pdf_f > 0 ? pdf_f : vf{} + 1.0f);
+    const vf r = balance ? ratio : beta == 2.0f ? ratio * ratio : vpow(ratio, vf{} + beta);
+    const vf w = 1.0f / (1.0f + r);
+    return pdf_f > 0 ? (pdf_g > 0 ? w : vf{} + 1.0f) : vf{};
+}
+
 inline bool any(vi mask) {
     return _mm256_movemask_ps(__m256(mask)) != 0;
 }
@@ -298,7 +301,8 @@ struct Tables {
 
     /// The probability that NEE picks light `light` (of the rows `light`).
     vf pick_probability(const KernelScene& sc, vu light) const {
-        return sc.light_pmf ? light_pmf(light) : splat(1.0f / float(sc.light_count));
+        return sc.light_pmf ? light_pmf(light)
+                            : splat(1.0f / float(sc.light_count > 0 ? sc.light_count : 1));
     }
     /// The light NEE picks for u in [0, 1): uniformly, or by power through the alias table
     /// (bucket floor(n u); its own light where the rest n u - floor(n u) is under its keep
@@ -412,8 +416,8 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
         }
     }
     const vf w = q.depth == 0 || sc.nee_off ? one
-                 : sc.mis                   ? mis_weight(q.from_pdf, pdf_light, sc.balance)
-                                            : zero;
+                 : sc.mis ? mis_weight(q.from_pdf, pdf_light, sc.balance, sc.mis_power)
+                          : zero;
     const vf e = (q.light_hit & front) ? w : zero;
     return {q.beta_r * t.light_intensity[0](light) * e, q.beta_g * t.light_intensity[1](light) * e,
             q.beta_b * t.light_intensity[2](light) * e};
@@ -908,14 +912,20 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
         // directional light's one sample or a quad light's area sample, the shadow ray's ends
         // offset as mist's spawn_shadow_ray(_towards) does; each sample's shadow rays traced as
         // one packet. With n samples each counts 1 / n, and its MIS weight takes n times its
-        // pdf (mist's direct_light_one_light: Veach 1997, eq. 9.13).
-        const float n_samples = float(sc.light_samples);
-        for (int k = 0; k < (sc.nee_off ? 0 : sc.light_samples); ++k) {
+        // pdf (mist's direct_light_one_light: Veach 1997, eq. 9.13). Under NEE off, instead,
+        // every delta light once, with weight 1 (mist's direct_light_delta_only: no ray can
+        // find them).
+        const float n_samples = sc.nee_off ? 1.0f : float(sc.light_samples);
+        const int nee_rounds = sc.nee_off           ? sc.delta_light_count
+                               : sc.light_count > 0 ? sc.light_samples
+                                                    : 0;  // lit by emissive surfaces alone
+        for (int k = 0; k < nee_rounds; ++k) {
             const vu dk = dim + uint32_t(k) * light_dims;
-            vf u_light = zero;
-            if (sc.light_count > 1) u_light = rn.get1(dk);
-            vf ul1, ul2;
-            rn.get2(sc.light_count > 1 ? dk + 1u : dk, ul1, ul2);
+            vf u_light = zero, ul1 = zero, ul2 = zero;
+            if (!sc.nee_off) {
+                if (sc.light_count > 1) u_light = rn.get1(dk);
+                rn.get2(sc.light_count > 1 ? dk + 1u : dk, ul1, ul2);
+            }
             if (sc.light_stratum && k < sc.light_strata_side * sc.light_strata_side) {
                 // mist's stratified_2d: sample k in cell (k mod side, k / side) of a side x side
                 // grid, clamped to the floats whose exact values lie in the cell.
@@ -925,9 +935,9 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 ul1 = vmin(vmax((cell[0] + ul1) / side, splat(cell[2])), splat(cell[3]));
                 ul2 = vmin(vmax((cell[1] + ul2) / side, splat(cell[4])), splat(cell[5]));
             }
-            const vu lrow = t.pick_light(sc, u_light);
+            const vu lrow = sc.nee_off ? vu{} + sc.delta_lights[k] : t.pick_light(sc, u_light);
             const vi l = vi(lrow);
-            const vf pmf = t.pick_probability(sc, lrow);
+            const vf pmf = sc.nee_off ? one : t.pick_probability(sc, lrow);
             const vi is_quad = l < sc.quad_light_count;
             const vi is_directional = t.light_directional.as_int(lrow) != 0;
             const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
@@ -939,8 +949,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny,
                      nlz = ql.nz;
             // Where mist samples the quad light by solid angle, its own code warps (ul1, ul2).
-            const vi wants_light =
-                reflects & (depth < sc.max_bounces) & (sc.nee_off ? vi{} : ~vi{});
+            const vi wants_light = reflects & (depth < sc.max_bounces);
             const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
             vf s1 = ul1, s2 = ul2, omega = zero;
             if (any(near)) {
@@ -985,9 +994,10 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
             const vf pdf_bsdf = sc.brdf_sampling         ? pdf_brdf
                                 : sc.hemisphere_sampling ? splat(0.5f * kInvPi)
                                                          : cos_s * kInvPi;
-            const vf w =
-                sc.mis ? (is_quad ? mis_weight(n_samples * pdf_quad, pdf_bsdf, sc.balance) : one)
-                       : one;
+            const vf w = sc.mis ? (is_quad ? mis_weight(n_samples * pdf_quad, pdf_bsdf, sc.balance,
+                                                        sc.mis_power)
+                                           : one)
+                                : one;
             const vf scale =
                 lit ? w / (n_samples * (is_quad ? pdf_quad : pmf * vmax(falloff, splat(1e-30f))))
                     : zero;

@@ -15,8 +15,8 @@ namespace mist_wavefront {
 /// normals) and spheres, modified Phong, GGX and Lambert materials, point lights (the course's
 /// attenuation), directional lights and quad lights (sampled by area, or by solid angle through
 /// mist's own code where mist's rule says so), picked uniformly or by power, a pinhole camera,
-/// NEE off, on or MIS (balance, or power with beta 2; point and directional lights under NEE on
-/// or MIS only) with any number of light samples, stratified or not, hemisphere, cosine or BSDF
+/// NEE off, on or MIS (balance or power heuristic) with any number of light samples,
+/// stratified or not (under NEE off, every delta light once per vertex), hemisphere, cosine or BSDF
 /// bounces, Russian roulette, independent or Sobol' samples, emissive surfaces (found by rays
 /// only, as in mist: they are not lights to sample).
 struct KernelScene {
@@ -104,12 +104,17 @@ struct KernelScene {
     /// light_stratum gives that cell's column and row and the bounds (lo, hi) of its x and y,
     /// once per sample and round. Null: not stratified.
     int light_samples = 1;
+    /// Under NEE off, the rows of the delta (point and directional) lights, each sampled once
+    /// at every vertex as mist does there.
+    const uint32_t* delta_lights = nullptr;
+    int delta_light_count = 0;
     void (*light_stratum)(int side, int k, float cell[6]) = nullptr;
     int light_strata_side = 1;
     int max_bounces = 5;
     bool nee_off = false;              ///< no light samples: emission found by bounces counts fully
     bool mis = false;                  ///< MIS (else NEE on: emission found by bounces counts 0)
-    bool balance = false;              ///< MIS weights: balance heuristic (else power, beta 2)
+    bool balance = false;              ///< MIS weights: balance heuristic (else power)
+    float mis_power = 2.0f;            ///< the power heuristic's beta
     bool brdf_sampling = false;        ///< bounces by the BSDF's own sampling (else cosine)
     bool hemisphere_sampling = false;  ///< bounces uniform over the hemisphere (else cosine)
     bool russian_roulette = false;     ///< after each bounce from depth rr_depth on

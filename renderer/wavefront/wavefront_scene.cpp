@@ -45,20 +45,10 @@ void light_stratum_for_kernel(int side, int k, float cell[6]) {
 
 }  // namespace
 
-std::string wavefront_unsupported(const Scene& scene, const RenderSettings& s) {
+std::string wavefront_unsupported(const Scene& /*scene: every scene mist builds*/,
+                                  const RenderSettings& s) {
     if (s.integrator != IntegratorKind::PathTracer) return "the integrator is not pathtracer";
     if (s.technique_aovs) return "technique_aovs is on";
-    if (s.nee == NeeMode::Mis && s.mis_heuristic == MisHeuristic::Power && s.mis_power != 2.0f)
-        return "the power heuristic's exponent is not 2";
-    if (scene.lights.empty()) return "the scene has no light";
-    // mist samples every delta light at every vertex under NEE off (direct_light_delta_only);
-    // the kernel traces one shadow ray per vertex.
-    for (const Light& l : scene.lights) {
-        if (l.type == LightType::Point && s.nee == NeeMode::Off)
-            return "a point light with nexteventestimation off";
-        if (l.type == LightType::Directional && s.nee == NeeMode::Off)
-            return "a directional light with nexteventestimation off";
-    }
     return {};
 }
 
@@ -210,6 +200,8 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     m_light_user = {&scene, mode};
     k.light_user = &m_light_user;
     k.light_samples = std::max(s.light_samples, 1);
+    k.delta_lights = scene.delta_lights.data();
+    k.delta_light_count = int(scene.delta_lights.size());
     if (s.light_stratify && k.light_samples > 1) {
         k.light_stratum = light_stratum_for_kernel;
         k.light_strata_side = strata_side(k.light_samples);
@@ -218,6 +210,7 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
     k.nee_off = s.nee == NeeMode::Off;
     k.mis = s.nee == NeeMode::Mis;
     k.balance = s.mis_heuristic == MisHeuristic::Balance;
+    k.mis_power = s.mis_power;
     k.brdf_sampling = s.importance_sampling == DirectionSampling::Brdf;
     k.hemisphere_sampling = s.importance_sampling == DirectionSampling::Hemisphere;
     k.russian_roulette = s.russian_roulette;

@@ -8,12 +8,16 @@
 //  - no surface emission added for the last bounce's ray (traced and finished in the same round,
 //    without a rebuild of its hit): that and 153 of 160 blocks under MIS with 1 bounce, max |Z|
 //    58.
+// The same room without its quad light, lit by the emissive surfaces alone, under NEE off, on
+// and MIS (nothing to sample).
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/image_compare.h"
@@ -22,12 +26,13 @@
 namespace mist {
 namespace {
 
-std::unique_ptr<Scene> glowing_room(test::LoadedScene& loaded) {
-    loaded = test::load_test_text(R"(size 64 40
+/// The room, with the quad light where `quad_light`, else lit by its emissive surfaces alone.
+std::unique_ptr<Scene> glowing_room(test::LoadedScene& loaded, bool quad_light = true) {
+    loaded = test::load_test_text(std::string(R"(size 64 40
 camera 0 0.9 3 0 0.5 0 0 1 0 45
 integrator pathtracer
-quadLight 0.4 1.8 -0.6 0 0 0.3 0.3 0 0 12 12 12
-maxverts 12
+)") + (quad_light ? "quadLight 0.4 1.8 -0.6 0 0 0.3 0.3 0 0 12 12 12\n" : "") +
+                                  R"(maxverts 12
 vertex -3 0 -1
 vertex 3 0 -1
 vertex 3 0 3
@@ -72,22 +77,15 @@ Film render_room(const Scene& scene, const test::LoadedScene& base, const char* 
     return test::render(scene, s.settings);
 }
 
-TEST(WavefrontEmission, EmissiveSurfacesMatchTheSpecialisedKernel) {
-    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
-    test::LoadedScene base;
-    const std::unique_ptr<Scene> scene = glowing_room(base);
-    ASSERT_TRUE(scene->features.has_emissive_surfaces);
-    ASSERT_EQ(wavefront_fallback_reason(*scene, base.settings), "");
-
-    const struct {
-        const char* nee;
-        const char* max_depth;
-    } cases[] = {{"off", "3"}, {"on", "2"}, {"mis", "1"}, {"mis", "4"}};
+/// Renders each (nee, max_depth) case with both kernels and Z-tests the wavefront's image
+/// against the other's.
+void expect_kernels_agree(const Scene& scene, const test::LoadedScene& base,
+                          const std::vector<std::pair<const char*, const char*>>& cases) {
     uint64_t seed = 1;
-    for (const auto& c : cases) {
-        SCOPED_TRACE(std::string("nee ") + c.nee + ", max_depth " + c.max_depth);
-        const Film reference = render_room(*scene, base, "specialized", c.nee, c.max_depth, seed++);
-        const Film image = render_room(*scene, base, "wavefront", c.nee, c.max_depth, seed++);
+    for (const auto& [nee, max_depth] : cases) {
+        SCOPED_TRACE(std::string("nee ") + nee + ", max_depth " + max_depth);
+        const Film reference = render_room(scene, base, "specialized", nee, max_depth, seed++);
+        const Film image = render_room(scene, base, "wavefront", nee, max_depth, seed++);
         const test::EstimateImage img = test::estimate_from_film(image);
         const test::EstimateImage ref = test::estimate_from_film(reference);
         const test::ZTestResult blocks =
@@ -95,11 +93,30 @@ TEST(WavefrontEmission, EmissiveSurfacesMatchTheSpecialisedKernel) {
         const int all = std::max(img.width, img.height);
         const test::ZTestResult whole =
             test::z_test(test::block_average(img, all), test::block_average(ref, all));
-        std::printf("nee %s, max_depth %s: blocks %s\nwhole image %s\n", c.nee, c.max_depth,
+        std::printf("nee %s, max_depth %s: blocks %s\nwhole image %s\n", nee, max_depth,
                     blocks.summary().c_str(), whole.summary().c_str());
         EXPECT_GE(blocks.pass_fraction(), 0.9975);
         EXPECT_EQ(whole.passed, whole.tested);
     }
+}
+
+TEST(WavefrontEmission, EmissiveSurfacesMatchTheSpecialisedKernel) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = glowing_room(base);
+    ASSERT_TRUE(scene->features.has_emissive_surfaces);
+    ASSERT_EQ(wavefront_fallback_reason(*scene, base.settings), "");
+    expect_kernels_agree(*scene, base, {{"off", "3"}, {"on", "2"}, {"mis", "1"}, {"mis", "4"}});
+}
+
+TEST(WavefrontEmission, EmissiveSurfacesAloneMatchTheSpecialisedKernel) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = glowing_room(base, false);
+    ASSERT_TRUE(scene->lights.empty());
+    ASSERT_EQ(wavefront_fallback_reason(*scene, base.settings), "");
+    // No light to sample: NEE on and MIS must neither lose nor double the emission.
+    expect_kernels_agree(*scene, base, {{"off", "3"}, {"on", "3"}, {"mis", "3"}});
 }
 
 }  // namespace

@@ -4,9 +4,12 @@
 // far, no falloff) and a point light with the course's quadratic attenuation. Each image agrees
 // with the specialised kernel's by a Z-test per 4 x 4 block at alpha 0.01 Šidák-corrected, at
 // >= 99.75 % of blocks, and of the whole image:
-//  - delta lights, under NEE on and MIS, lights picked uniformly and by power;
+//  - delta lights, under NEE on and MIS, lights picked uniformly and by power, and under NEE
+//    off (each delta light sampled at every vertex, the quad light found by bounces only);
 //  - several light samples per vertex (light_samples), stratified (light_stratify: 4 samples on
-//    a 2 x 2 grid; 5, the fifth not stratified) or not.
+//    a 2 x 2 grid; 5, the fifth not stratified) or not, and the power heuristic with beta 3
+//    (only a beta applied to one weight and not the other would bias the image: one beta for
+//    both is another valid MIS, which no Z-test tells from beta 2).
 // With the quad light alone and direct light only, 4 stratified light samples must have under
 // 0.6x the median pixel variance of 4 plain ones at the same seed (measured 0.33x).
 // Planted in the kernel, each of these failed (blocks failed of 160, max |Z|):
@@ -14,7 +17,11 @@
 //  - its direction taken for a position: 118-133, 48-50;
 //  - light samples' MIS weight without the factor n: 43 and 63, 37 and 46 (the MIS cases);
 //  - the emission's MIS weight without it: 41 and 61, 24 and 28;
-//  - the strata ignored: variance ratio 1.00.
+//  - the strata ignored: variance ratio 1.00;
+//  - beta 3 in the light samples' weights but 2 in the emission's: the whole image (blocks
+//    passed, their mean Z 0.35);
+//  - under NEE off, the delta lights not sampled: 157 of 160, 53; their pick probability
+//    applied: 158 of 160, 101.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -69,6 +76,7 @@ struct NeeCase {
     const char* light_samples = "1";
     const char* stratify = "off";
     const char* max_depth = "3";
+    const char* mis_power = "2";
 };
 
 Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
@@ -83,7 +91,8 @@ Film render_room(const Scene& scene, const test::LoadedScene& base, const char* 
                   {"light_samples", c.light_samples},
                   {"light_stratify", c.stratify},
                   {"importance_sampling", "brdf"},
-                  {"max_depth", c.max_depth}};
+                  {"max_depth", c.max_depth},
+                  {"mis_power", c.mis_power}};
     test::apply_overrides(s, o);
     return test::render(scene, s.settings);
 }
@@ -94,7 +103,8 @@ void expect_kernels_agree(const Scene& scene, const test::LoadedScene& base,
     uint64_t seed = 1;
     for (const NeeCase& c : cases) {
         const std::string what = std::string("nee ") + c.nee + ", " + c.selection + ", " +
-                                 c.light_samples + " light samples, stratify " + c.stratify;
+                                 c.light_samples + " light samples, stratify " + c.stratify +
+                                 ", mis_power " + c.mis_power;
         SCOPED_TRACE(what);
         const Film reference = render_room(scene, base, "specialized", c, seed++);
         const Film image = render_room(scene, base, "wavefront", c, seed++);
@@ -121,7 +131,9 @@ TEST(WavefrontNee, DirectionalAndPointLightsMatchTheSpecialisedKernel) {
     nee_on.nee = NeeMode::On;
     ASSERT_EQ(wavefront_fallback_reason(*scene, nee_on), "");
 
-    expect_kernels_agree(*scene, base, {{"on", "uniform"}, {"mis", "uniform"}, {"mis", "power"}});
+    expect_kernels_agree(
+        *scene, base,
+        {{"off", "uniform"}, {"on", "uniform"}, {"mis", "uniform"}, {"mis", "power"}});
 }
 
 TEST(WavefrontNee, SeveralLightSamplesMatchTheSpecialisedKernel) {
@@ -135,7 +147,8 @@ TEST(WavefrontNee, SeveralLightSamplesMatchTheSpecialisedKernel) {
     expect_kernels_agree(*scene, base,
                          {{"on", "uniform", "4", "on"},
                           {"mis", "power", "5", "on"},
-                          {"mis", "uniform", "4", "off"}});
+                          {"mis", "uniform", "4", "off"},
+                          {"mis", "uniform", "2", "off", "3", "3"}});
 }
 
 /// Median over pixels of the variance of the pixel mean (channels summed).

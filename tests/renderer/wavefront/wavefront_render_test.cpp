@@ -44,26 +44,23 @@ TEST(WavefrontRender, RunsWhereItCanAndSaysWhyWhereItCannot) {
 
     const std::vector<std::pair<std::vector<SettingAssignment>, std::string>> refused = {
         {{{"technique_aovs", "on", "t"}}, "technique_aovs is on"},
-        {{{"nee", "mis", "t"}, {"mis_power", "3", "t"}}, "the power heuristic's exponent is not 2"},
         {{{"integrator", "direct", "t"}}, "the integrator is not pathtracer"},
     };
     for (const auto& [settings, why] : refused) {
         RenderSettings s = b.loaded.settings;
         apply_settings(s, settings);
         EXPECT_EQ(wavefront_fallback_reason(*b.scene, s), why);
-        if (s.integrator != IntegratorKind::PathTracer || s.technique_aovs) continue;
-        Film f(b.scene->camera.width, b.scene->camera.height, false);
+        if (s.integrator != IntegratorKind::PathTracer) continue;
+        Film f(b.scene->camera.width, b.scene->camera.height, s.technique_aovs);
         const PassStats stats = render_pass(*b.scene, s, f, 0, 2);
         EXPECT_FALSE(stats.wavefront) << why;  // the specialised kernel rendered it
         EXPECT_EQ(stats.samples, uint64_t(f.width()) * uint64_t(f.height()) * 2u) << why;
     }
-    const Built directional = small_box("directional 0 1 1 0.3 0.3 0.3\n");
-    EXPECT_EQ(wavefront_fallback_reason(*directional.scene, directional.loaded.settings),
-              "a directional light with nexteventestimation off");
-    const Built point_nee_off = small_box("point 0 1 1 1 1 1\n");
-    EXPECT_EQ(wavefront_fallback_reason(*point_nee_off.scene, point_nee_off.loaded.settings),
-              "a point light with nexteventestimation off");
     // Rendered by the wavefront kernel since session 13 (their images: wavefront_*_image_test).
+    // small_box's NEE is off: the delta lights are sampled at every vertex.
+    const Built delta = small_box("directional 0 1 1 0.3 0.3 0.3\npoint 0 1 1 1 1 1\n");
+    EXPECT_EQ(delta.loaded.settings.nee, NeeMode::Off);
+    EXPECT_EQ(wavefront_fallback_reason(*delta.scene, delta.loaded.settings), "");
     const Built emissive = small_box("emission 0.5 0.2 0.1\n");
     EXPECT_EQ(wavefront_fallback_reason(*emissive.scene, emissive.loaded.settings), "");
     const Built smooth = small_box(
