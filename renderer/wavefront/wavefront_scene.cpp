@@ -131,6 +131,10 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
                                      : mode == QuadLightSampling::SolidAngle ? wf::kSolidAngleAlways
                                                                              : wf::kSolidAngleNear);
     }
+    if (scene.lights.empty()) {  // lit by emissive surfaces alone: one row nothing picks
+        m_light_position.assign(3, 0.0f), m_light_intensity.assign(3, 0.0f);
+        m_light_attenuation = {1.0f, 0.0f, 0.0f}, m_light_directional.assign(1, 0);
+    }
     if (m_quad_area.empty()) {
         m_quad_ab.assign(3, 0.0f), m_quad_ac.assign(3, 0.0f), m_quad_normal.assign(3, 0.0f);
         m_quad_error.assign(3, 0.0f), m_quad_centre.assign(3, 0.0f), m_quad_area.assign(1, 1.0f);
