@@ -429,6 +429,9 @@ struct Lanes {
     alignas(32) float dx[kLanes], dy[kLanes], dz[kLanes];
     alignas(32) float beta_r[kLanes], beta_g[kLanes], beta_b[kLanes];
     alignas(32) float l_r[kLanes], l_g[kLanes], l_b[kLanes];
+    /// Technique AOVs (only with TileFilms::nee): the radiance found by NEE and by bounces.
+    alignas(32) float nee_r[kLanes], nee_g[kLanes], nee_b[kLanes];
+    alignas(32) float bsdf_r[kLanes], bsdf_g[kLanes], bsdf_b[kLanes];
     alignas(32) uint32_t key[kLanes];  ///< SampleNumbers::key
     alignas(32) uint32_t rev[kLanes];  ///< SampleNumbers::rev
     alignas(32) uint32_t dim[kLanes];  ///< next dimension
@@ -521,7 +524,9 @@ void start_samples(const KernelScene& sc, Lanes& s, vi fresh, vf px, vf py) {
     st(s.dz, fresh ? dz * inv : ldf(s.dz));
     float* const starts_at_one[] = {s.beta_r, s.beta_g, s.beta_b};
     for (float* f : starts_at_one) st(f, fresh ? one : ldf(f));
-    float* const starts_at_zero[] = {s.l_r, s.l_g, s.l_b, s.prev_pdf, s.prev_x, s.prev_y, s.prev_z};
+    float* const starts_at_zero[] = {s.l_r,    s.l_g,    s.l_b,   s.prev_pdf, s.prev_x,
+                                     s.prev_y, s.prev_z, s.nee_r, s.nee_g,    s.nee_b,
+                                     s.bsdf_r, s.bsdf_g, s.bsdf_b};
     for (float* f : starts_at_zero) st(f, fresh ? zero : ldf(f));
     st(s.depth, fresh ? vi{} : ldi(s.depth));
     st(s.camera, fresh ? vi{} + 1 : ldi(s.camera));
@@ -553,8 +558,9 @@ void count_invalid(const float x[3], uint32_t sample, int pixel, TileResult& out
     }
 }
 
-/// The `ends` lanes' samples into the film (or counted as invalid); the lanes are emptied.
-void finish_samples(PixelAccumulator* film, Lanes& s, vi ends, TileResult& out) {
+/// The `ends` lanes' samples into the films (or counted as invalid: then into none of them,
+/// as mist's tile loop does); the lanes are emptied.
+void finish_samples(const TileFilms& films, Lanes& s, vi ends, TileResult& out) {
     const vf r = ldf(s.l_r), g = ldf(s.l_g), b = ldf(s.l_b);
     // Finite and non-negative in every channel (NaN fails x >= 0).
     const vi ok = finite(r) & finite(g) & finite(b) & (r >= 0) & (g >= 0) & (b >= 0);
@@ -565,7 +571,13 @@ void finish_samples(PixelAccumulator* film, Lanes& s, vi ends, TileResult& out) 
         const int k = __builtin_ctz(m);
         const float x[3] = {s.l_r[k], s.l_g[k], s.l_b[k]};
         if (ok_bits & (1u << k)) {
-            add_sample(film[s.slot[k]], x);
+            add_sample(films.radiance[s.slot[k]], x);
+            if (films.nee) {
+                const float nee[3] = {s.nee_r[k], s.nee_g[k], s.nee_b[k]};
+                const float bsdf[3] = {s.bsdf_r[k], s.bsdf_g[k], s.bsdf_b[k]};
+                add_sample(films.nee[s.slot[k]], nee);
+                add_sample(films.bsdf[s.slot[k]], bsdf);
+            }
         } else {
             count_invalid(x, s.sample[k], s.pixel[k], out);
         }
@@ -653,9 +665,10 @@ inline void init_context(RTCIntersectContext& c) {
 
 }  // namespace
 
-TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelAccumulator* film,
+TileResult render_tile(const KernelScene& sc, const TileRequest& request, const TileFilms& films,
                        RayRecord* record) {
     TileResult out;
+    const bool aovs = films.nee != nullptr;
     Lanes s{};  // empty lanes are read (and masked) too
     for (int k = 0; k < kLanes; ++k) s.pixel[k] = -1;
     SampleCursor cursor(request, sc.width);
@@ -765,15 +778,24 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 emission(sc, t,
                          {light_hit, prim, u, v, dx, dy, dz, ldf(s.prev_x), ldf(s.prev_y),
                           ldf(s.prev_z), ldf(s.prev_pdf), depth, beta_r, beta_g, beta_b});
-            st(s.l_r, ldf(s.l_r) + e.r), st(s.l_g, ldf(s.l_g) + e.g), st(s.l_b, ldf(s.l_b) + e.b);
-        }
-        if (sc.material_emission) {
-            // An emissive surface's light, found by this ray: counted fully at every depth under
-            // every NEE mode, as in mist's path_trace (it is not a light that NEE samples).
-            const vf zero_f = vf{};
-            st(s.l_r, ldf(s.l_r) + (surface_hit ? beta_r * t.emission[0](material) : zero_f));
-            st(s.l_g, ldf(s.l_g) + (surface_hit ? beta_g * t.emission[1](material) : zero_f));
-            st(s.l_b, ldf(s.l_b) + (surface_hit ? beta_b * t.emission[2](material) : zero_f));
+            vf er = e.r, eg = e.g, eb = e.b;
+            if (sc.material_emission) {
+                // An emissive surface's light, found by this ray: counted fully at every depth
+                // under every NEE mode, as in mist's path_trace (it is not a light NEE samples).
+                const vf zero_f = vf{};
+                er += surface_hit ? beta_r * t.emission[0](material) : zero_f;
+                eg += surface_hit ? beta_g * t.emission[1](material) : zero_f;
+                eb += surface_hit ? beta_b * t.emission[2](material) : zero_f;
+            }
+            st(s.l_r, ldf(s.l_r) + er), st(s.l_g, ldf(s.l_g) + eg), st(s.l_b, ldf(s.l_b) + eb);
+            if (aovs) {
+                // The bounces' technique: emission found after at least one bounce.
+                const vi bounced = depth > 0;
+                const vf zero_f = vf{};
+                st(s.bsdf_r, ldf(s.bsdf_r) + (bounced ? er : zero_f));
+                st(s.bsdf_g, ldf(s.bsdf_g) + (bounced ? eg : zero_f));
+                st(s.bsdf_b, ldf(s.bsdf_b) + (bounced ? eb : zero_f));
+            }
         }
 
         // The shading normal from the vertex normals, as mist's Scene::rebuild_hit: the
@@ -1030,9 +1052,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 occluded(sc, shadow_valid, context, shadow);
                 out.rays += uint64_t(shadows);
                 const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
-                st(s.l_r, ldf(s.l_r) + (add ? ldf(contrib_r) : zero));
-                st(s.l_g, ldf(s.l_g) + (add ? ldf(contrib_g) : zero));
-                st(s.l_b, ldf(s.l_b) + (add ? ldf(contrib_b) : zero));
+                const vf cr = add ? ldf(contrib_r) : zero, cg = add ? ldf(contrib_g) : zero,
+                         cb = add ? ldf(contrib_b) : zero;
+                st(s.l_r, ldf(s.l_r) + cr), st(s.l_g, ldf(s.l_g) + cg), st(s.l_b, ldf(s.l_b) + cb);
+                if (aovs) {  // the light samples' technique
+                    st(s.nee_r, ldf(s.nee_r) + cr), st(s.nee_g, ldf(s.nee_g) + cg);
+                    st(s.nee_b, ldf(s.nee_b) + cb);
+                }
             }
         }
 
@@ -1170,9 +1196,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, PixelA
                 eb += surface ? beta_b * wb * t.emission[2](m) : zero;
             }
             st(s.l_r, ldf(s.l_r) + er), st(s.l_g, ldf(s.l_g) + eg), st(s.l_b, ldf(s.l_b) + eb);
+            if (aovs) {  // found after a bounce
+                st(s.bsdf_r, ldf(s.bsdf_r) + er), st(s.bsdf_g, ldf(s.bsdf_g) + eg);
+                st(s.bsdf_b, ldf(s.bsdf_b) + eb);
+            }
             path_ends |= last;
         }
-        if (any(path_ends)) finish_samples(film, s, path_ends, out);
+        if (any(path_ends)) finish_samples(films, s, path_ends, out);
     }
     return out;
 }

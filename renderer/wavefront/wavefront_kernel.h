@@ -15,10 +15,10 @@ namespace mist_wavefront {
 /// normals) and spheres, modified Phong, GGX and Lambert materials, point lights (the course's
 /// attenuation), directional lights and quad lights (sampled by area, or by solid angle through
 /// mist's own code where mist's rule says so), picked uniformly or by power, a pinhole camera,
-/// NEE off, on or MIS (balance or power heuristic) with any number of light samples,
-/// stratified or not (under NEE off, every delta light once per vertex), hemisphere, cosine or BSDF
+/// NEE off, on or MIS (balance or power heuristic) with any number of light samples, stratified
+/// or not (under NEE off, every delta light once per vertex), hemisphere, cosine or BSDF
 /// bounces, Russian roulette, independent or Sobol' samples, emissive surfaces (found by rays
-/// only, as in mist: they are not lights to sample).
+/// only, as in mist: they are not lights to sample), technique AOVs (TileFilms).
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
@@ -175,11 +175,19 @@ struct TileResult {
     uint32_t first_invalid_sample = 0;
 };
 
-/// Renders `request` into `film` (the tile's pixels, row-major, x1 - x0 wide, zeroed by the
-/// caller), 8 paths at a time; a lane whose path ends takes the tile's next sample. Each
-/// sample's random numbers depend only on (seed, pixel, sample index). `record`, when not null,
-/// gets every ray traced until it is full.
-TileResult render_tile(const KernelScene& scene, const TileRequest& request, PixelAccumulator* film,
+/// A tile's films, each the tile's pixels, row-major, x1 - x0 wide, zeroed by the caller: the
+/// radiance, and the technique AOVs (mist's RadianceSample::nee and ::bsdf: light samples, and
+/// emission found by bounces) or null for none.
+struct TileFilms {
+    PixelAccumulator* radiance = nullptr;
+    PixelAccumulator* nee = nullptr;
+    PixelAccumulator* bsdf = nullptr;
+};
+
+/// Renders `request` into `films`, 8 paths at a time; a lane whose path ends takes the tile's
+/// next sample. Each sample's random numbers depend only on (seed, pixel, sample index).
+/// `record`, when not null, gets every ray traced until it is full.
+TileResult render_tile(const KernelScene& scene, const TileRequest& request, const TileFilms& films,
                        RayRecord* record);
 
 /// The random numbers that render_tile draws for samples `sample` of `pixel` (y * width + x)

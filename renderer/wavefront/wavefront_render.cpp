@@ -78,6 +78,7 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
     WavefrontScene tables(scene, settings);
     tables.kernel().single_rays = options.single_rays;
     const wf::KernelScene& k = tables.kernel();
+    const bool aovs = film.has_technique_aovs();
     total =
         for_each_tile(film.width(), film.height(), control, logs, [&](int x0, int y0, RayLog* log) {
             wf::TileRequest req;
@@ -96,12 +97,23 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
                 record = {buffer.data(), kinds.data(), cap, 0};
             }
             wf::PixelAccumulator tile_film[kTileSize * kTileSize] = {};
-            const wf::TileResult res = wf::render_tile(k, req, tile_film, log ? &record : nullptr);
+            // The technique AOVs' tiles, where the film keeps them (heap: rarely asked for).
+            std::vector<wf::PixelAccumulator> tile_nee, tile_bsdf;
+            wf::TileFilms films{tile_film, nullptr, nullptr};
+            if (aovs) {
+                tile_nee.assign(kTileSize * kTileSize, {}), tile_bsdf.assign(tile_nee.size(), {});
+                films.nee = tile_nee.data(), films.bsdf = tile_bsdf.data();
+            }
+            const wf::TileResult res = wf::render_tile(k, req, films, log ? &record : nullptr);
             const int tile_w = req.x1 - req.x0;
             for (int y = req.y0; y < req.y1; ++y)
                 for (int x = req.x0; x < req.x1; ++x) {
-                    const wf::PixelAccumulator& a = tile_film[(y - req.y0) * tile_w + (x - req.x0)];
-                    film.pixel(x, y).merge(pixel_stats(a));
+                    const size_t i = size_t((y - req.y0) * tile_w + (x - req.x0));
+                    film.pixel(x, y).merge(pixel_stats(tile_film[i]));
+                    if (aovs) {
+                        film.nee(x, y).merge(pixel_stats(tile_nee[i]));
+                        film.bsdf(x, y).merge(pixel_stats(tile_bsdf[i]));
+                    }
                 }
             for (size_t i = 0; log && i < record.size; ++i)
                 log->add(buffer[i], kinds[i] == wf::kRecordedShadow ? LoggedRayKind::Occlusion

@@ -48,7 +48,6 @@ void light_stratum_for_kernel(int side, int k, float cell[6]) {
 std::string wavefront_unsupported(const Scene& /*scene: every scene mist builds*/,
                                   const RenderSettings& s) {
     if (s.integrator != IntegratorKind::PathTracer) return "the integrator is not pathtracer";
-    if (s.technique_aovs) return "technique_aovs is on";
     return {};
 }
 

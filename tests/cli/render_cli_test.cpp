@@ -137,17 +137,15 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
         EXPECT_TRUE(read_image(scratch("wavefront1.exr")).pixels ==
                     read_image(scratch("wavefront2.exr")).pixels);
     }
-    // What it cannot render: the specialised kernel renders, and says why.
+    // Since session 13 it renders every path-tracer setting, technique AOVs included; only a
+    // CPU without AVX2 and FMA (or a build without it) falls back, as said above.
     r = render("--set technique_aovs=on", scratch("wavefront-technique-aovs.exr"));
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
-    EXPECT_EQ(j["kernel"], "specialized");
+    EXPECT_EQ(j["kernel"], runs ? "wavefront" : "specialized");
     if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "technique_aovs is on");
-        EXPECT_NE(
-            r.output.find("kernel=wavefront: the specialised kernel renders: technique_aovs is on"),
-            std::string::npos)
-            << r.output;
+        EXPECT_TRUE(j["kernel_fallback"].is_null()) << j.dump();
+        EXPECT_EQ(r.output.find("kernel=wavefront:"), std::string::npos) << r.output;
     }
     // A misspelt kernel is refused with the choices.
     r = render("--set kernel=wavefrnt", scratch("wavefront-bad.exr"));
@@ -169,13 +167,11 @@ TEST(RenderCli, WavefrontKernelRunsOrSaysWhyNot) {
     EXPECT_EQ(j["kernel"], runs ? "wavefront" : "specialized");
     EXPECT_TRUE(read_image(scratch("auto.exr")).pixels ==
                 read_image(scratch("wavefront1.exr")).pixels);
-    r = plain("--set technique_aovs=on");
+    r = plain("--set kernel=specialized");
     ASSERT_EQ(r.exit_code, 0) << r.output;
     j = nlohmann::json::parse(std::ifstream(stats));
     EXPECT_EQ(j["kernel"], "specialized");
-    if (runs) {
-        EXPECT_EQ(j["kernel_fallback"], "technique_aovs is on");
-    }
+    EXPECT_TRUE(j["kernel_fallback"].is_null()) << j.dump();
     EXPECT_EQ(r.output.find("kernel=wavefront:"), std::string::npos) << r.output;
 }
 

@@ -201,7 +201,7 @@ TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
     json body = cornell_job(32, 32, 8);
     body["settings"]["kernel"] = "wavefront";
     const int64_t id = job_id(server.submit(body));
-    json with_aovs = body;  // technique AOVs: what the wavefront kernel does not write
+    json with_aovs = body;  // technique AOVs, which the wavefront kernel writes since session 13
     with_aovs["settings"]["technique_aovs"] = true;
     const int64_t id_aovs = job_id(server.submit(with_aovs));
     const json j = server.wait_status(id, "succeeded");
@@ -217,8 +217,8 @@ TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
     fs::create_directories(dir / "w");
     fetch_and_check_images(server, j, 32, 32, 8, dir / "w");
     const json js = server.wait_status(id_aovs, "succeeded");
-    EXPECT_EQ(js["stats"]["kernel"], "specialized");
-    EXPECT_TRUE(js["stats"]["kernel_fallback"].is_string()) << js["stats"].dump();
+    EXPECT_EQ(js["stats"]["kernel"], s["kernel"]) << js["stats"].dump();
+    EXPECT_EQ(js["stats"]["kernel_fallback"], s["kernel_fallback"]) << js["stats"].dump();
     EXPECT_EQ(server.terminate(), 0);
 }
 

@@ -18,11 +18,13 @@ EstimateImage::EstimateImage(int w, int h)
       var(size_t(w) * size_t(h) * 3),
       count(size_t(w) * size_t(h), 1) {}
 
-EstimateImage estimate_from_film(const Film& film) {
+EstimateImage estimate_from_film(const Film& film, FilmLayer layer) {
     EstimateImage img(film.width(), film.height());
     for (int y = 0; y < img.height; ++y)
         for (int x = 0; x < img.width; ++x) {
-            const PixelStats& p = film.pixel(x, y);
+            const PixelStats& p = layer == FilmLayer::Nee    ? film.nee(x, y)
+                                  : layer == FilmLayer::Bsdf ? film.bsdf(x, y)
+                                                             : film.pixel(x, y);
             // variance_of_mean in double from m2: m2 / (n (n - 1)).
             const double n = double(p.count);
             for (int c = 0; c < 3; ++c) {

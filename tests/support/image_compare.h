@@ -36,8 +36,11 @@ struct EstimateImage {
     double v(int x, int y, int c) const { return var[index(x, y) * 3 + size_t(c)]; }
 };
 
-/// Per pixel: the film's mean and variance of the mean (sample variance / n).
-EstimateImage estimate_from_film(const Film& film);
+/// Which of a film's images: the radiance, or a technique AOV (light samples, bounces).
+enum class FilmLayer { Radiance, Nee, Bsdf };
+
+/// Per pixel: the film's mean and variance of the mean (sample variance / n), of `layer`.
+EstimateImage estimate_from_film(const Film& film, FilmLayer layer = FilmLayer::Radiance);
 
 /// Per pixel: `values` (3 per pixel) with one known standard error `std_error` everywhere.
 EstimateImage estimate_from_values(int width, int height, const std::vector<double>& values,

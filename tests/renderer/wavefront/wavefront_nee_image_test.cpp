@@ -10,6 +10,9 @@
 //    a 2 x 2 grid; 5, the fifth not stratified) or not, and the power heuristic with beta 3
 //    (only a beta applied to one weight and not the other would bias the image: one beta for
 //    both is another valid MIS, which no Z-test tells from beta 2).
+// With technique_aovs, each technique's image (light samples, bounces) is Z-tested too, under
+// MIS, NEE on and NEE off; planted, camera-seen emission in the bounces' AOV failed 12-16 of
+// 160 blocks, light samples in the bounces' AOV nearly all of them.
 // With the quad light alone and direct light only, 4 stratified light samples must have under
 // 0.6x the median pixel variance of 4 plain ones at the same seed (measured 0.33x).
 // Planted in the kernel, each of these failed (blocks failed of 160, max |Z|):
@@ -28,6 +31,7 @@
 #include <cstdio>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "renderer/wavefront/wavefront_render.h"
@@ -77,6 +81,7 @@ struct NeeCase {
     const char* stratify = "off";
     const char* max_depth = "3";
     const char* mis_power = "2";
+    const char* technique_aovs = "off";
 };
 
 Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
@@ -92,33 +97,45 @@ Film render_room(const Scene& scene, const test::LoadedScene& base, const char* 
                   {"light_stratify", c.stratify},
                   {"importance_sampling", "brdf"},
                   {"max_depth", c.max_depth},
-                  {"mis_power", c.mis_power}};
+                  {"mis_power", c.mis_power},
+                  {"technique_aovs", c.technique_aovs}};
     test::apply_overrides(s, o);
     return test::render(scene, s.settings);
 }
 
-/// Renders each case with both kernels and Z-tests the wavefront's image against the other's.
+/// Renders each case with both kernels and Z-tests the wavefront's image against the other's:
+/// the radiance, or with technique AOVs each technique's image too.
 void expect_kernels_agree(const Scene& scene, const test::LoadedScene& base,
                           const std::vector<NeeCase>& cases) {
     uint64_t seed = 1;
     for (const NeeCase& c : cases) {
+        const bool aovs = std::string(c.technique_aovs) == "on";
         const std::string what = std::string("nee ") + c.nee + ", " + c.selection + ", " +
                                  c.light_samples + " light samples, stratify " + c.stratify +
                                  ", mis_power " + c.mis_power;
         SCOPED_TRACE(what);
         const Film reference = render_room(scene, base, "specialized", c, seed++);
         const Film image = render_room(scene, base, "wavefront", c, seed++);
-        const test::EstimateImage img = test::estimate_from_film(image);
-        const test::EstimateImage ref = test::estimate_from_film(reference);
-        const test::ZTestResult blocks =
-            test::z_test(test::block_average(img, 4), test::block_average(ref, 4));
-        const int all = std::max(img.width, img.height);
-        const test::ZTestResult whole =
-            test::z_test(test::block_average(img, all), test::block_average(ref, all));
-        std::printf("%s: blocks %s\nwhole image %s\n", what.c_str(), blocks.summary().c_str(),
-                    whole.summary().c_str());
-        EXPECT_GE(blocks.pass_fraction(), 0.9975);
-        EXPECT_EQ(whole.passed, whole.tested);
+        ASSERT_EQ(image.has_technique_aovs(), aovs);
+        const std::pair<test::FilmLayer, const char*> layers[] = {
+            {test::FilmLayer::Radiance, "radiance"},
+            {test::FilmLayer::Nee, "light samples' AOV"},
+            {test::FilmLayer::Bsdf, "bounces' AOV"}};
+        for (const auto& [layer, name] : layers) {
+            if (layer != test::FilmLayer::Radiance && !aovs) continue;
+            SCOPED_TRACE(name);
+            const test::EstimateImage img = test::estimate_from_film(image, layer);
+            const test::EstimateImage ref = test::estimate_from_film(reference, layer);
+            const test::ZTestResult blocks =
+                test::z_test(test::block_average(img, 4), test::block_average(ref, 4));
+            const int all = std::max(img.width, img.height);
+            const test::ZTestResult whole =
+                test::z_test(test::block_average(img, all), test::block_average(ref, all));
+            std::printf("%s, %s: blocks %s\nwhole image %s\n", what.c_str(), name,
+                        blocks.summary().c_str(), whole.summary().c_str());
+            EXPECT_GE(blocks.pass_fraction(), 0.9975);
+            EXPECT_EQ(whole.passed, whole.tested);
+        }
     }
 }
 
@@ -149,6 +166,21 @@ TEST(WavefrontNee, SeveralLightSamplesMatchTheSpecialisedKernel) {
                           {"mis", "power", "5", "on"},
                           {"mis", "uniform", "4", "off"},
                           {"mis", "uniform", "2", "off", "3", "3"}});
+}
+
+TEST(WavefrontNee, TechniqueAovsMatchTheSpecialisedKernel) {
+    if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
+    test::LoadedScene base;
+    const std::unique_ptr<Scene> scene = three_light_room(base);
+    RenderSettings aovs = base.settings;
+    aovs.technique_aovs = true;
+    ASSERT_EQ(wavefront_fallback_reason(*scene, aovs), "");
+    // MIS (both techniques), NEE on (the bounces' AOV is 0 from the lights) and off (the delta
+    // lights in the light samples' AOV).
+    expect_kernels_agree(*scene, base,
+                         {{"mis", "power", "2", "off", "3", "2", "on"},
+                          {"on", "uniform", "1", "off", "3", "2", "on"},
+                          {"off", "uniform", "1", "off", "3", "2", "on"}});
 }
 
 /// Median over pixels of the variance of the pixel mean (channels summed).

@@ -42,20 +42,19 @@ TEST(WavefrontRender, RunsWhereItCanAndSaysWhyWhereItCannot) {
     Film film(b.scene->camera.width, b.scene->camera.height, false);
     EXPECT_TRUE(render_pass(*b.scene, b.loaded.settings, film, 0, 2).wavefront);
 
-    const std::vector<std::pair<std::vector<SettingAssignment>, std::string>> refused = {
-        {{{"technique_aovs", "on", "t"}}, "technique_aovs is on"},
-        {{{"integrator", "direct", "t"}}, "the integrator is not pathtracer"},
-    };
-    for (const auto& [settings, why] : refused) {
-        RenderSettings s = b.loaded.settings;
-        apply_settings(s, settings);
-        EXPECT_EQ(wavefront_fallback_reason(*b.scene, s), why);
-        if (s.integrator != IntegratorKind::PathTracer) continue;
-        Film f(b.scene->camera.width, b.scene->camera.height, s.technique_aovs);
-        const PassStats stats = render_pass(*b.scene, s, f, 0, 2);
-        EXPECT_FALSE(stats.wavefront) << why;  // the specialised kernel rendered it
-        EXPECT_EQ(stats.samples, uint64_t(f.width()) * uint64_t(f.height()) * 2u) << why;
-    }
+    // Only another integrator: no kernel of the path tracer renders it.
+    RenderSettings direct = b.loaded.settings;
+    apply_settings(direct, {{"integrator", "direct", "t"}});
+    EXPECT_EQ(wavefront_fallback_reason(*b.scene, direct), "the integrator is not pathtracer");
+    // Technique AOVs: into the film's AOV images (their values: wavefront_nee_image_test).
+    RenderSettings aovs = b.loaded.settings;
+    apply_settings(aovs, {{"technique_aovs", "on", "t"}});
+    EXPECT_EQ(wavefront_fallback_reason(*b.scene, aovs), "");
+    Film aov_film(b.scene->camera.width, b.scene->camera.height, true);
+    const PassStats aov_stats = render_pass(*b.scene, aovs, aov_film, 0, 2);
+    EXPECT_TRUE(aov_stats.wavefront);
+    EXPECT_EQ(aov_film.nee(3, 3).count, 2u);
+    EXPECT_EQ(aov_film.bsdf(3, 3).count, 2u);
     // Rendered by the wavefront kernel since session 13 (their images: wavefront_*_image_test).
     // small_box's NEE is off: the delta lights are sampled at every vertex.
     const Built delta = small_box("directional 0 1 1 0.3 0.3 0.3\npoint 0 1 1 1 1 1\n");
