@@ -20,7 +20,7 @@
 #include <vector>
 
 #include "renderer/wavefront/wavefront_render.h"
-#include "tests/support/image_compare.h"
+#include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
 
 namespace mist {
@@ -86,17 +86,8 @@ void expect_kernels_agree(const Scene& scene, const test::LoadedScene& base,
         SCOPED_TRACE(std::string("nee ") + nee + ", max_depth " + max_depth);
         const Film reference = render_room(scene, base, "specialized", nee, max_depth, seed++);
         const Film image = render_room(scene, base, "wavefront", nee, max_depth, seed++);
-        const test::EstimateImage img = test::estimate_from_film(image);
-        const test::EstimateImage ref = test::estimate_from_film(reference);
-        const test::ZTestResult blocks =
-            test::z_test(test::block_average(img, 4), test::block_average(ref, 4));
-        const int all = std::max(img.width, img.height);
-        const test::ZTestResult whole =
-            test::z_test(test::block_average(img, all), test::block_average(ref, all));
-        std::printf("nee %s, max_depth %s: blocks %s\nwhole image %s\n", nee, max_depth,
-                    blocks.summary().c_str(), whole.summary().c_str());
-        EXPECT_GE(blocks.pass_fraction(), 0.9975);
-        EXPECT_EQ(whole.passed, whole.tested);
+        test::expect_films_agree(image, reference,
+                                 std::string("nee ") + nee + ", max_depth " + max_depth);
     }
 }
 

@@ -17,7 +17,7 @@
 #include <vector>
 
 #include "renderer/wavefront/wavefront_render.h"
-#include "tests/support/image_compare.h"
+#include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
 
 namespace mist {
@@ -66,19 +66,6 @@ Film render_room(const Scene& scene, const test::LoadedScene& base, const char* 
     return test::render(scene, s.settings);
 }
 
-/// Median over pixels of the variance of the pixel mean (channels summed): the pixels that see
-/// a light's edge, whose variance is the pixel jitter's, do not decide it.
-double median_variance(const Film& f) {
-    std::vector<double> v;
-    for (int y = 0; y < f.height(); ++y)
-        for (int x = 0; x < f.width(); ++x) {
-            const Rgb p = f.pixel(x, y).variance_of_mean();
-            v.push_back(double(p[0]) + double(p[1]) + double(p[2]));
-        }
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-}
-
 TEST(WavefrontLightSelection, PowerSelectionMatchesTheSpecialisedKernel) {
     if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
     test::LoadedScene base;
@@ -90,16 +77,7 @@ TEST(WavefrontLightSelection, PowerSelectionMatchesTheSpecialisedKernel) {
 
     const Film ref = render_room(*scene, base, "specialized", "power", 1);
     const Film power = render_room(*scene, base, "wavefront", "power", 2);
-    const test::EstimateImage img = test::estimate_from_film(power);
-    const test::EstimateImage reference = test::estimate_from_film(ref);
-    const test::ZTestResult blocks =
-        test::z_test(test::block_average(img, 4), test::block_average(reference, 4));
-    const int all = std::max(img.width, img.height);
-    const test::ZTestResult whole =
-        test::z_test(test::block_average(img, all), test::block_average(reference, all));
-    std::printf("blocks: %s\nwhole image: %s\n", blocks.summary().c_str(), whole.summary().c_str());
-    EXPECT_GE(blocks.pass_fraction(), 0.9975);
-    EXPECT_EQ(whole.passed, whole.tested);
+    test::expect_films_agree(power, ref, "power selection, wavefront against specialised");
 }
 
 TEST(WavefrontLightSelection, PowerSelectionPicksTheBrightLightMostly) {
@@ -107,9 +85,10 @@ TEST(WavefrontLightSelection, PowerSelectionPicksTheBrightLightMostly) {
     test::LoadedScene base;
     const std::unique_ptr<Scene> scene = two_light_room(false, base);
     // Direct light only, and the same seed: the same random numbers, only the pick differs.
-    const double v_power = median_variance(render_room(*scene, base, "wavefront", "power", 3, "1"));
+    const double v_power =
+        test::median_variance_of_mean(render_room(*scene, base, "wavefront", "power", 3, "1"));
     const double v_uniform =
-        median_variance(render_room(*scene, base, "wavefront", "uniform", 3, "1"));
+        test::median_variance_of_mean(render_room(*scene, base, "wavefront", "uniform", 3, "1"));
     std::printf("median variance of the pixel mean: power %.3g, uniform %.3g (ratio %.3f)\n",
                 v_power, v_uniform, v_power / v_uniform);
     EXPECT_LT(v_power, 0.5 * v_uniform);

@@ -35,7 +35,7 @@
 #include <vector>
 
 #include "renderer/wavefront/wavefront_render.h"
-#include "tests/support/image_compare.h"
+#include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
 
 namespace mist {
@@ -121,21 +121,9 @@ void expect_kernels_agree(const Scene& scene, const test::LoadedScene& base,
             {test::FilmLayer::Radiance, "radiance"},
             {test::FilmLayer::Nee, "light samples' AOV"},
             {test::FilmLayer::Bsdf, "bounces' AOV"}};
-        for (const auto& [layer, name] : layers) {
-            if (layer != test::FilmLayer::Radiance && !aovs) continue;
-            SCOPED_TRACE(name);
-            const test::EstimateImage img = test::estimate_from_film(image, layer);
-            const test::EstimateImage ref = test::estimate_from_film(reference, layer);
-            const test::ZTestResult blocks =
-                test::z_test(test::block_average(img, 4), test::block_average(ref, 4));
-            const int all = std::max(img.width, img.height);
-            const test::ZTestResult whole =
-                test::z_test(test::block_average(img, all), test::block_average(ref, all));
-            std::printf("%s, %s: blocks %s\nwhole image %s\n", what.c_str(), name,
-                        blocks.summary().c_str(), whole.summary().c_str());
-            EXPECT_GE(blocks.pass_fraction(), 0.9975);
-            EXPECT_EQ(whole.passed, whole.tested);
-        }
+        for (const auto& [layer, name] : layers)
+            if (layer == test::FilmLayer::Radiance || aovs)
+                test::expect_films_agree(image, reference, what + ", " + name, layer);
     }
 }
 
@@ -183,18 +171,6 @@ TEST(WavefrontNee, TechniqueAovsMatchTheSpecialisedKernel) {
                           {"off", "uniform", "1", "off", "3", "2", "on"}});
 }
 
-/// Median over pixels of the variance of the pixel mean (channels summed).
-double median_variance(const Film& f) {
-    std::vector<double> v;
-    for (int y = 0; y < f.height(); ++y)
-        for (int x = 0; x < f.width(); ++x) {
-            const Rgb p = f.pixel(x, y).variance_of_mean();
-            v.push_back(double(p[0]) + double(p[1]) + double(p[2]));
-        }
-    std::nth_element(v.begin(), v.begin() + v.size() / 2, v.end());
-    return v[v.size() / 2];
-}
-
 TEST(WavefrontNee, StratifiedLightSamplesHaveLessVariance) {
     if (!wavefront_available()) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
     test::LoadedScene base;
@@ -203,8 +179,9 @@ TEST(WavefrontNee, StratifiedLightSamplesHaveLessVariance) {
     // direct light only, where the light samples are most of the noise, and the same seed.
     const NeeCase stratified{"on", "power", "4", "on", "1"}, plain{"on", "power", "4", "off", "1"};
     const double v_stratified =
-        median_variance(render_room(*scene, base, "wavefront", stratified, 7));
-    const double v_plain = median_variance(render_room(*scene, base, "wavefront", plain, 7));
+        test::median_variance_of_mean(render_room(*scene, base, "wavefront", stratified, 7));
+    const double v_plain =
+        test::median_variance_of_mean(render_room(*scene, base, "wavefront", plain, 7));
     std::printf("median variance of the pixel mean: stratified %.3g, not %.3g (ratio %.3f)\n",
                 v_stratified, v_plain, v_stratified / v_plain);
     EXPECT_LT(v_stratified, 0.6 * v_plain);

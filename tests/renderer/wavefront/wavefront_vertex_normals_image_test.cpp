@@ -20,7 +20,7 @@
 #include <string>
 
 #include "renderer/wavefront/wavefront_render.h"
-#include "tests/support/image_compare.h"
+#include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
 
 namespace mist {
@@ -169,13 +169,7 @@ TEST(WavefrontVertexNormals, ShadingNormalsMatchTheSpecialisedKernel) {
 
     const Film reference = render_spheres(*smooth, smooth_base, "specialized", 1);
     const Film wavefront = render_spheres(*smooth, smooth_base, "wavefront", 2);
-    const int all = std::max(reference.width(), reference.height());
-    const test::ZTestResult blocks = block_test(wavefront, reference, 4);
-    const test::ZTestResult whole = block_test(wavefront, reference, all);
-    std::printf("smooth, wavefront against specialised: blocks %s\nwhole image %s\n",
-                blocks.summary().c_str(), whole.summary().c_str());
-    EXPECT_GE(blocks.pass_fraction(), 0.9975);
-    EXPECT_EQ(whole.passed, whole.tested);
+    test::expect_films_agree(wavefront, reference, "smooth, wavefront against specialised");
 
     // The same facets shaded flat: what the test above would see if the normals were ignored.
     const Film flat_image = render_spheres(*flat, flat_base, "wavefront", 2);
