@@ -57,6 +57,10 @@ inline void st(unsigned* p, vu v) {
 inline vf splat(float x) {
     return vf{} + x;
 }
+/// Adds (r, g, b) to three per-lane sums (a path's radiance or one technique's).
+inline void accumulate(float* sum_r, float* sum_g, float* sum_b, vf r, vf g, vf b) {
+    st(sum_r, ldf(sum_r) + r), st(sum_g, ldf(sum_g) + g), st(sum_b, ldf(sum_b) + b);
+}
 inline vf vsqrt(vf x) {
     return vf(_mm256_sqrt_ps(__m256(x)));
 }
@@ -787,14 +791,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
                 eg += surface_hit ? beta_g * t.emission[1](material) : zero_f;
                 eb += surface_hit ? beta_b * t.emission[2](material) : zero_f;
             }
-            st(s.l_r, ldf(s.l_r) + er), st(s.l_g, ldf(s.l_g) + eg), st(s.l_b, ldf(s.l_b) + eb);
+            accumulate(s.l_r, s.l_g, s.l_b, er, eg, eb);
             if (aovs) {
                 // The bounces' technique: emission found after at least one bounce.
                 const vi bounced = depth > 0;
                 const vf zero_f = vf{};
-                st(s.bsdf_r, ldf(s.bsdf_r) + (bounced ? er : zero_f));
-                st(s.bsdf_g, ldf(s.bsdf_g) + (bounced ? eg : zero_f));
-                st(s.bsdf_b, ldf(s.bsdf_b) + (bounced ? eb : zero_f));
+                accumulate(s.bsdf_r, s.bsdf_g, s.bsdf_b, bounced ? er : zero_f,
+                           bounced ? eg : zero_f, bounced ? eb : zero_f);
             }
         }
 
@@ -1054,11 +1057,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
                 const vi add = ldi(shadow_valid) & (ldf(shadow.tfar) >= 0);
                 const vf cr = add ? ldf(contrib_r) : zero, cg = add ? ldf(contrib_g) : zero,
                          cb = add ? ldf(contrib_b) : zero;
-                st(s.l_r, ldf(s.l_r) + cr), st(s.l_g, ldf(s.l_g) + cg), st(s.l_b, ldf(s.l_b) + cb);
-                if (aovs) {  // the light samples' technique
-                    st(s.nee_r, ldf(s.nee_r) + cr), st(s.nee_g, ldf(s.nee_g) + cg);
-                    st(s.nee_b, ldf(s.nee_b) + cb);
-                }
+                accumulate(s.l_r, s.l_g, s.l_b, cr, cg, cb);
+                if (aovs) accumulate(s.nee_r, s.nee_g, s.nee_b, cr, cg, cb);  // its technique
             }
         }
 
@@ -1170,8 +1170,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
             out.rays += uint64_t(__builtin_popcount(unsigned(_mm256_movemask_ps(__m256(last)))));
             const vi found = last & (ldu(rh.hit.geomID) != RTC_INVALID_GEOMETRY_ID);
             const vu found_geom = found ? ldu(rh.hit.geomID) : zero_u;
-            const vi found_light =
-                found & (t.geom_kind.as_int(found_geom) == int32_t(kGeometryQuadLights));
+            const vi found_kind = t.geom_kind.as_int(found_geom);
+            const vi found_light = found & (found_kind == int32_t(kGeometryQuadLights));
             const Emission e = emission(
                 sc, t,
                 {found_light, found_light ? ldu(rh.hit.primID) : zero_u,
@@ -1181,9 +1181,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
                eb = found_light ? e.b : zero;
             if (sc.material_emission) {
                 // An emissive surface found by the last ray: its material without the rebuild.
-                const vi kind = t.geom_kind.as_int(found_geom);
-                const vi found_mesh = found & (kind == int32_t(kGeometryMesh));
-                const vi found_sphere = found & (kind == int32_t(kGeometrySpheres));
+                const vi found_mesh = found & (found_kind == int32_t(kGeometryMesh));
+                const vi found_sphere = found & (found_kind == int32_t(kGeometrySpheres));
                 const vu found_prim = found ? ldu(rh.hit.primID) : zero_u;
                 const vu found_tri =
                     found_mesh ? vu(t.geom_triangle_offset.as_int(found_geom)) + found_prim
@@ -1195,11 +1194,8 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
                 eg += surface ? beta_g * wg * t.emission[1](m) : zero;
                 eb += surface ? beta_b * wb * t.emission[2](m) : zero;
             }
-            st(s.l_r, ldf(s.l_r) + er), st(s.l_g, ldf(s.l_g) + eg), st(s.l_b, ldf(s.l_b) + eb);
-            if (aovs) {  // found after a bounce
-                st(s.bsdf_r, ldf(s.bsdf_r) + er), st(s.bsdf_g, ldf(s.bsdf_g) + eg);
-                st(s.bsdf_b, ldf(s.bsdf_b) + eb);
-            }
+            accumulate(s.l_r, s.l_g, s.l_b, er, eg, eb);
+            if (aovs) accumulate(s.bsdf_r, s.bsdf_g, s.bsdf_b, er, eg, eb);  // after a bounce
             path_ends |= last;
         }
         if (any(path_ends)) finish_samples(films, s, path_ends, out);

@@ -64,6 +64,17 @@ Film render(const SceneDesc& desc, const RenderSettings& settings) {
     return render(*scene, settings);
 }
 
+Film render_with(const Scene& scene, const LoadedScene& base, int spp, uint64_t seed,
+                 const std::vector<std::pair<std::string, std::string>>& settings) {
+    LoadedScene s = base;
+    RenderOverrides o;
+    o.spp = spp;
+    o.seed = seed;
+    o.settings = settings;
+    apply_overrides(s, o);
+    return render(scene, s.settings);
+}
+
 Image8 to_image8(const Film& film, float gamma) {
     Image8 img;
     img.width = film.width();

@@ -53,6 +53,10 @@ void scale_resolution(CameraDesc& camera, int width);
 Film render(const Scene& scene, const RenderSettings& settings);
 /// Builds the scene and renders it.
 Film render(const SceneDesc& desc, const RenderSettings& settings);
+/// Renders `scene` (built from `base`) with `base`'s settings, `spp` samples per pixel, `seed`
+/// and `settings` on top (keys and values as `mist render --set` takes them).
+Film render_with(const Scene& scene, const LoadedScene& base, int spp, uint64_t seed,
+                 const std::vector<std::pair<std::string, std::string>>& settings);
 inline Film render(const LoadedScene& s) {
     return render(s.desc, s.settings);
 }

@@ -30,4 +30,17 @@ sphere 0 0.4 0 0.3
 )";
 }
 
+/// A room's six vertices, for tests that give it their own materials: a floor (y = 0, x in
+/// [-3, 3], z in [-1, 3]; triangles 0 2 1 and 0 3 2) and a back wall (z = -1, up to y = 3;
+/// triangles 0 1 5 and 0 5 4).
+inline std::string floor_and_back_wall_vertices() {
+    return R"(vertex -3 0 -1
+vertex 3 0 -1
+vertex 3 0 3
+vertex -3 0 3
+vertex -3 3 -1
+vertex 3 3 -1
+)";
+}
+
 }  // namespace mist::test

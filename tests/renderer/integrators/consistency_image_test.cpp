@@ -230,24 +230,13 @@ test::LoadedScene load_scaled(const std::string& file, int width) {
     return base;
 }
 
-Film render_with(const Scene& scene, const test::LoadedScene& base, int spp, uint64_t seed,
-                 const Settings& settings) {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = spp;
-    o.seed = seed;
-    o.settings = settings;
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
-}
-
 void run_scene(
     const std::string& file, int width, int spp, int reference_spp,
     const std::function<std::vector<Combination>(const test::LoadedScene&)>& combinations) {
     const auto start = std::chrono::steady_clock::now();
     const test::LoadedScene base = load_scaled(file, width);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
-    const Film ref_film = render_with(*scene, base, reference_spp, 1, kReferenceSettings);
+    const Film ref_film = test::render_with(*scene, base, reference_spp, 1, kReferenceSettings);
     std::printf("%s at %dx%d: reference (%s, %d spp) %.1f s\n", file.c_str(),
                 base.desc.camera.width, base.desc.camera.height,
                 describe(kReferenceSettings).c_str(), reference_spp, test::seconds_since(start));
@@ -264,7 +253,7 @@ void run_scene(
             EXPECT_EQ(wavefront_fallback_reason(*scene, s.settings), "") << file;
         }
         const auto t0 = std::chrono::steady_clock::now();
-        const Film film = render_with(*scene, base, spp, seed++, c.settings);
+        const Film film = test::render_with(*scene, base, spp, seed++, c.settings);
         const Outcome r = compare(film, ref_film, pixel_mask(*scene, base.desc, c.exclude),
                                   double(combos.size()), c.whole_image_only);
         std::printf(
@@ -370,7 +359,7 @@ namespace {
 Outcome control(const std::function<void(test::LoadedScene&)>& break_it, const char* what) {
     const test::LoadedScene base = load_scaled("hw3/cornellSimple.test", 24);
     const std::unique_ptr<Scene> scene = build_scene(base.desc);
-    const Film ref_film = render_with(*scene, base, 2048, 1, kReferenceSettings);
+    const Film ref_film = test::render_with(*scene, base, 2048, 1, kReferenceSettings);
     test::LoadedScene wrong = base;
     break_it(wrong);
     const std::unique_ptr<Scene> wrong_scene = build_scene(wrong.desc);
@@ -416,7 +405,7 @@ Film render_in_arena(int threads, uint64_t seed, const Settings& settings = {}) 
     Film film;
     tbb::task_arena arena(threads);
     // 40 spp run as progressive passes of 1, 1, 2, 4, 8, 16, 8 samples.
-    arena.execute([&] { film = render_with(*scene, base, 40, seed, settings); });
+    arena.execute([&] { film = test::render_with(*scene, base, 40, seed, settings); });
     return film;
 }
 

@@ -44,14 +44,8 @@ test::LoadedScene load_scaled(const std::string& file, int width) {
 
 Film render_with(const Scene& scene, const test::LoadedScene& base, int spp, uint64_t seed,
                  Settings settings, const char* sampler) {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = spp;
-    o.seed = seed;
     settings.push_back({"sampler", sampler});
-    o.settings = settings;
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
+    return test::render_with(scene, base, spp, seed, settings);
 }
 
 std::vector<double> means(const Film& film) {

@@ -22,6 +22,7 @@
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
+#include "tests/support/small_scenes.h"
 
 namespace mist {
 namespace {
@@ -33,13 +34,8 @@ camera 0 0.9 3 0 0.5 0 0 1 0 45
 integrator pathtracer
 )") + (quad_light ? "quadLight 0.4 1.8 -0.6 0 0 0.3 0.3 0 0 12 12 12\n" : "") +
                                   R"(maxverts 12
-vertex -3 0 -1
-vertex 3 0 -1
-vertex 3 0 3
-vertex -3 0 3
-vertex -3 3 -1
-vertex 3 3 -1
-diffuse 0.6 0.6 0.6
+)" + test::floor_and_back_wall_vertices() +
+                                  R"(diffuse 0.6 0.6 0.6
 specular 0.2 0.2 0.2
 shininess 30
 tri 0 2 1
@@ -65,16 +61,11 @@ emission 0 0 0
 
 Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
                  const char* nee, const char* max_depth, uint64_t seed) {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = 512;
-    o.seed = seed;
-    o.settings = {{"kernel", kernel},
-                  {"nee", nee},
-                  {"importance_sampling", "brdf"},
-                  {"max_depth", max_depth}};
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
+    return test::render_with(scene, base, 512, seed,
+                             {{"kernel", kernel},
+                              {"nee", nee},
+                              {"importance_sampling", "brdf"},
+                              {"max_depth", max_depth}});
 }
 
 /// Renders each (nee, max_depth) case with both kernels and Z-tests the wavefront's image

@@ -19,6 +19,7 @@
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
+#include "tests/support/small_scenes.h"
 
 namespace mist {
 namespace {
@@ -34,13 +35,8 @@ integrator pathtracer
 quadLight -0.5 1.2 -0.9 0 0 0.2 0.2 0 0 40 40 40
 quadLight 0.3 1.2 -0.9 0 0 0.2 0.2 0 0 0.4 0.4 0.4
 maxverts 6
-vertex -3 0 -1
-vertex 3 0 -1
-vertex 3 0 3
-vertex -3 0 3
-vertex -3 3 -1
-vertex 3 3 -1
-)" + floor + R"(tri 0 2 1
+)" + test::floor_and_back_wall_vertices() +
+                                  floor + R"(tri 0 2 1
 tri 0 3 2
 diffuse 0.7 0.7 0.7
 specular 0 0 0
@@ -53,17 +49,12 @@ sphere 0 0.3 0 0.3
 
 Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
                  const char* selection, uint64_t seed, const char* max_depth = "3") {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = 512;
-    o.seed = seed;
-    o.settings = {{"kernel", kernel},
-                  {"light_selection", selection},
-                  {"nee", "mis"},
-                  {"importance_sampling", "brdf"},
-                  {"max_depth", max_depth}};
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
+    return test::render_with(scene, base, 512, seed,
+                             {{"kernel", kernel},
+                              {"light_selection", selection},
+                              {"nee", "mis"},
+                              {"importance_sampling", "brdf"},
+                              {"max_depth", max_depth}});
 }
 
 TEST(WavefrontLightSelection, PowerSelectionMatchesTheSpecialisedKernel) {

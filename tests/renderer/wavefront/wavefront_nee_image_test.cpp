@@ -37,6 +37,7 @@
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/film_agreement.h"
 #include "tests/support/render_helpers.h"
+#include "tests/support/small_scenes.h"
 
 namespace mist {
 namespace {
@@ -54,13 +55,8 @@ camera 0 1 3 0 0.4 0 0 1 0 45
 integrator pathtracer
 quadLight -0.6 1.3 -0.6 0 0 1.2 1.2 0 0 2 2 2
 )" + delta + R"(maxverts 6
-vertex -3 0 -1
-vertex 3 0 -1
-vertex 3 0 3
-vertex -3 0 3
-vertex -3 3 -1
-vertex 3 3 -1
-diffuse 0.5 0.5 0.5
+)" + test::floor_and_back_wall_vertices() +
+                                  R"(diffuse 0.5 0.5 0.5
 specular 0.3 0.3 0.3
 shininess 300
 tri 0 2 1
@@ -86,21 +82,16 @@ struct NeeCase {
 
 Film render_room(const Scene& scene, const test::LoadedScene& base, const char* kernel,
                  const NeeCase& c, uint64_t seed) {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = 512;
-    o.seed = seed;
-    o.settings = {{"kernel", kernel},
-                  {"nee", c.nee},
-                  {"light_selection", c.selection},
-                  {"light_samples", c.light_samples},
-                  {"light_stratify", c.stratify},
-                  {"importance_sampling", "brdf"},
-                  {"max_depth", c.max_depth},
-                  {"mis_power", c.mis_power},
-                  {"technique_aovs", c.technique_aovs}};
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
+    return test::render_with(scene, base, 512, seed,
+                             {{"kernel", kernel},
+                              {"nee", c.nee},
+                              {"light_selection", c.selection},
+                              {"light_samples", c.light_samples},
+                              {"light_stratify", c.stratify},
+                              {"importance_sampling", "brdf"},
+                              {"max_depth", c.max_depth},
+                              {"mis_power", c.mis_power},
+                              {"technique_aovs", c.technique_aovs}});
 }
 
 /// Renders each case with both kernels and Z-tests the wavefront's image against the other's:

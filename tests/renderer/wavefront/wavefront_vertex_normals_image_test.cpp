@@ -142,13 +142,7 @@ shininess 60
 
 Film render_spheres(const Scene& scene, const test::LoadedScene& base, const char* kernel,
                     uint64_t seed) {
-    test::LoadedScene s = base;
-    test::RenderOverrides o;
-    o.spp = 512;
-    o.seed = seed;
-    o.settings = {{"kernel", kernel}};
-    test::apply_overrides(s, o);
-    return test::render(scene, s.settings);
+    return test::render_with(scene, base, 512, seed, {{"kernel", kernel}});
 }
 
 test::ZTestResult block_test(const Film& a, const Film& b, int block) {
