@@ -44,15 +44,18 @@ std::vector<Strategy> parse_strategy_list(const json& list, const RenderSettings
             s = std::move(*preset);
         } else if (item.is_object()) {
             if (!r.check_object(item, where, {"name", "settings"}, {"name", "settings"})) continue;
-            const auto name = r.string(item, where, "name", true);
-            if (!name) continue;
+            // check_object has reported a missing name or settings; const operator[] on a
+            // missing key is undefined behaviour in nlohmann::json (found by fuzz_job_request).
+            const auto name = r.string(item, where, "name");
+            const auto settings = item.find("settings");
+            if (!name || settings == item.end()) continue;
             if (name->empty() || name->size() > 64) {
                 r.error(where + "/name", "must be 1 to 64 characters");
                 continue;
             }
             const size_t before = errors.size();
             s.name = *name;
-            s.overrides = settings_from_json(item["settings"], where + "/settings", errors);
+            s.overrides = settings_from_json(*settings, where + "/settings", errors);
             if (errors.size() > before) continue;
             RenderSettings applied = base;
             try {

@@ -6,6 +6,7 @@
 #include <string>
 #include <vector>
 
+#include "api/comparison_request.h"
 #include "api/cse168_format.h"
 #include "api/scene_json.h"
 
@@ -41,6 +42,25 @@ TEST(FuzzRegressions, Cse168OutputNameMustBeUtf8) {
             parse_cse168(std::string(kCamera) + "output " + good + "\n", "x.test");
         EXPECT_EQ(s.scene.output, good);
         EXPECT_NO_THROW(scene_to_json(s.scene).dump()) << good;
+    }
+}
+
+// fuzz_job_request: a comparison strategy object without "settings" was read with const
+// operator[] after its "is required" error had been recorded (undefined behaviour in
+// nlohmann::json; ASan reported a heap-buffer-overflow or use-after-free).
+TEST(FuzzRegressions, ComparisonStrategyWithoutSettingsIsLocated) {
+    const nlohmann::json body = nlohmann::json::parse(R"({
+        "scene_text": "camera 0 0 5 0 0 0 0 1 0 45\n", "scene_format": "cse168",
+        "strategies": [{"name": "mine"}, {"settings": {"nee": "on"}}, "mis"],
+        "budget": {"spp": 1}})");
+    try {
+        parse_comparison_request(body, SceneJsonOptions{}, JobLimits{});
+        ADD_FAILURE() << "accepted";
+    } catch (const InputError& e) {
+        std::vector<std::string> where;
+        for (const Diagnostic& d : e.diagnostics()) where.push_back(d.location + " " + d.message);
+        EXPECT_EQ(where, (std::vector<std::string>{"/strategies/0/settings is required",
+                                                   "/strategies/1/name is required"}));
     }
 }
 
