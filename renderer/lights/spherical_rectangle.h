@@ -23,6 +23,9 @@ struct SphericalRectangle {
 };
 
 namespace spherical_detail {
+/// pi in double: with mist's float kPi in k below, every sampled angle was off by its rounding
+/// (8.7e-8), which moved the sampled column by up to 3e-5 of the edge at small solid angles.
+inline constexpr double kPiDouble = 3.14159265358979323846;
 struct D3 {
     double x, y, z;
 };
@@ -67,7 +70,7 @@ inline SphericalRectangle spherical_rectangle(Vec3f o, Vec3f s, Vec3f ex, Vec3f 
     // y = y0 and y = y1.
     r.b0 = -r.y0 / std::sqrt(h * h + r.y0 * r.y0);
     r.b1 = r.y1 / std::sqrt(h * h + r.y1 * r.y1);
-    r.k = kPi + t01 - t00;
+    r.k = kPiDouble + t01 - t00;
     r.solid_angle = float((t11 - t10) + (t00 - t01));
     return r;
 }

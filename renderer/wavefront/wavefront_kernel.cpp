@@ -7,8 +7,9 @@
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_scene.cpp
 // checks them): the same estimator (emission found by a ray, weighted against light sampling
 // under MIS; NEE to light_samples lights picked uniformly or by power, point and directional
-// lights, quad lights sampled by area or, where mist's rule says so, by solid angle through mist's
-// own code; under NEE off every delta light; hemisphere, cosine or BSDF bounces with weight
+// lights, quad lights sampled by area or, where mist's rule says so, by solid angle as mist's
+// spherical_rectangle.h does it (in double, 4 lanes at a time: spherical_rectangle_lanes.h);
+// under NEE off every delta light; hemisphere, cosine or BSDF bounces with weight
 // f cos / pdf in the shading normal's frame; mist's roulette; under NEE on, with nothing emissive
 // but the lights, the last bounce's ray not traced), the same hit-point rebuild and ray offsets
 // (pbrt-v4 section 6.8.6; spheres through mist's own sphere_hit), but its own random numbers (a
@@ -17,6 +18,8 @@
 #include "renderer/wavefront/wavefront_kernel.h"
 
 #include <immintrin.h>
+
+#include "renderer/wavefront/spherical_rectangle_lanes.h"
 
 namespace mist_wavefront {
 namespace {
@@ -337,7 +340,8 @@ struct Tables {
 };
 
 /// The lanes of `mask` where mist may sample quad light `light` by solid angle from p (its
-/// rule, quad_light.h's solid_angle_setup); mist's own code decides the rest lane by lane.
+/// rule, quad_light.h's solid_angle_setup); spherical_solid_angle() decides the rest (the
+/// solid angle's limits).
 vi solid_angle_lanes(const Tables& t, vi mask, vu light, vf px, vf py, vf pz) {
     const vi rule = t.quad_rule.as_int(light);
     mask &= rule != int32_t(kSolidAngleNever);
@@ -350,6 +354,52 @@ vi solid_angle_lanes(const Tables& t, vi mask, vu light, vf px, vf py, vf pz) {
              cz = pz - t.quad_centre[2](light);
     const vi near = (cx * cx + cy * cy + cz * cz) < t.quad_near_distance2(light);
     return mask & ((rule == int32_t(kSolidAngleAlways)) | (front & near));
+}
+
+/// The low and high 4 lanes of x in double.
+inline void to_double(vf x, spherical_lanes::vd& lo, spherical_lanes::vd& hi) {
+    lo = spherical_lanes::vd(_mm256_cvtps_pd(_mm256_castps256_ps128(__m256(x))));
+    hi = spherical_lanes::vd(_mm256_cvtps_pd(_mm256_extractf128_ps(__m256(x), 1)));
+}
+inline vf to_float(spherical_lanes::vd lo, spherical_lanes::vd hi) {
+    return vf(_mm256_set_m128(_mm256_cvtpd_ps(__m256d(hi)), _mm256_cvtpd_ps(__m256d(lo))));
+}
+
+/// mist's solid-angle sampling of the quad lights `quad` (their corners in the light table's
+/// rows `corner`) from p on the lanes of `mask` (solid_angle_lanes), as its QuadLight::sample
+/// and pdf_solid_angle do it: the solid angle sampled, 0 where mist samples by area instead
+/// (outside `mask` or its limits); with `u1` not null, (u1, u2) warped where it is not 0 to the
+/// sample's fractions of the edges ab and ac. In double, 4 lanes at a time.
+vf spherical_solid_angle(const KernelScene& sc, const Tables& t, vi mask, vu corner, vu quad, vf px,
+                         vf py, vf pz, vf* u1, vf* u2) {
+    using spherical_lanes::vd;
+    vd o[2][3], s[2][3], ex[2][3], ey[2][3];
+    const vf p[3] = {px, py, pz};
+    for (int c = 0; c < 3; ++c) {
+        to_double(p[c], o[0][c], o[1][c]);
+        to_double(t.light_position[c](corner), s[0][c], s[1][c]);
+        to_double(t.quad_ab[c](quad), ex[0][c], ex[1][c]);
+        to_double(t.quad_ac[c](quad), ey[0][c], ey[1][c]);
+    }
+    spherical_lanes::Rectangle r[2];
+    for (int h = 0; h < 2; ++h) r[h] = spherical_lanes::setup(o[h], s[h], ex[h], ey[h]);
+    // mist keeps the solid angle as a float, and samples with that float.
+    vf omega = to_float(r[0].solid_angle, r[1].solid_angle);
+    omega = mask & (omega >= sc.min_spherical_solid_angle) & (omega <= sc.max_spherical_solid_angle)
+                ? omega
+                : vf{};
+    if (u1 && any(omega > 0)) {
+        vd omega_d[2], v1[2], v2[2], a[2], b[2];
+        to_double(omega, omega_d[0], omega_d[1]);
+        to_double(*u1, v1[0], v1[1]);
+        to_double(*u2, v2[0], v2[1]);
+        for (int h = 0; h < 2; ++h)
+            spherical_lanes::sample(r[h], omega_d[h], v1[h], v2[h], a[h], b[h]);
+        const vi sampled = omega > 0;
+        *u1 = sampled ? to_float(a[0], a[1]) : *u1;
+        *u2 = sampled ? to_float(b[0], b[1]) : *u2;
+    }
+    return omega;
 }
 
 /// Quad lights' geometry per lane: the corner, the edges ab and ac, the emitting normal.
@@ -410,13 +460,9 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
         const vi near = solid_angle_lanes(t, q.light_hit & front & (q.depth > 0) & (pdf_light > 0),
                                           light, q.from_x, q.from_y, q.from_z);
         if (any(near)) {
-            for (int k = 0; k < kLanes; ++k) {
-                if (!near[k]) continue;
-                const float from[3] = {q.from_x[k], q.from_y[k], q.from_z[k]};
-                const float omega =
-                    sc.quad_solid_angle(sc.light_user, int(light[k]), from, nullptr);
-                if (omega > 0) pdf_light[k] = pmf[k] / omega;
-            }
+            const vf omega = spherical_solid_angle(sc, t, near, light, light, q.from_x, q.from_y,
+                                                   q.from_z, nullptr, nullptr);
+            pdf_light = omega > 0 ? pmf / vmax(omega, splat(1e-30f)) : pdf_light;
         }
     }
     const vf w = q.depth == 0 || sc.nee_off ? one
@@ -973,19 +1019,13 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
                      abz = ql.abz;
             const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny,
                      nlz = ql.nz;
-            // Where mist samples the quad light by solid angle, its own code warps (ul1, ul2).
+            // Where mist samples the quad light by solid angle, (ul1, ul2) are warped as mist's.
             const vi wants_light = reflects & (depth < sc.max_bounces);
             const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
-            vf s1 = ul1, s2 = ul2, omega = zero;
-            if (any(near)) {
-                for (int k = 0; k < kLanes; ++k) {
-                    if (!near[k]) continue;
-                    const float p[3] = {px[k], py[k], pz[k]};
-                    float uv[2] = {ul1[k], ul2[k]};
-                    const float o = sc.quad_solid_angle(sc.light_user, l[k], p, uv);
-                    if (o > 0) s1[k] = uv[0], s2[k] = uv[1], omega[k] = o;
-                }
-            }
+            vf s1 = ul1, s2 = ul2;
+            const vf omega =
+                any(near) ? spherical_solid_angle(sc, t, near, lrow, qrow, px, py, pz, &s1, &s2)
+                          : zero;
             // The light point: the point light itself, or corner + s1 ab + s2 ac.
             const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
             const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
@@ -1219,6 +1259,25 @@ void sample_numbers(const KernelScene& sc, uint32_t pixel, const uint32_t sample
     st(out_x, a), st(out_y, b);
     __builtin_memcpy(x, out_x, sizeof out_x);
     __builtin_memcpy(y, out_y, sizeof out_y);
+}
+
+void quad_solid_angle_lanes(const KernelScene& sc, const int32_t light[8], const float px[8],
+                            const float py[8], const float pz[8], float u1[8], float u2[8],
+                            float solid_angle[8]) {
+    alignas(32) int32_t rows[kLanes];
+    alignas(32) float p[3][kLanes], u[2][kLanes], out[kLanes];
+    __builtin_memcpy(rows, light, sizeof rows);
+    __builtin_memcpy(p[0], px, sizeof p[0]), __builtin_memcpy(p[1], py, sizeof p[1]);
+    __builtin_memcpy(p[2], pz, sizeof p[2]);
+    __builtin_memcpy(u[0], u1, sizeof u[0]), __builtin_memcpy(u[1], u2, sizeof u[1]);
+    const Tables t(sc);
+    const vu row = vu(ldi(rows));
+    const vi mask = solid_angle_lanes(t, vi{} - 1, row, ldf(p[0]), ldf(p[1]), ldf(p[2]));
+    vf a = ldf(u[0]), b = ldf(u[1]);
+    st(out, spherical_solid_angle(sc, t, mask, row, row, ldf(p[0]), ldf(p[1]), ldf(p[2]), &a, &b));
+    st(u[0], a), st(u[1], b);
+    __builtin_memcpy(u1, u[0], sizeof u[0]), __builtin_memcpy(u2, u[1], sizeof u[1]);
+    __builtin_memcpy(solid_angle, out, sizeof out);
 }
 
 }  // namespace mist_wavefront

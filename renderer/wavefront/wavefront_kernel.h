@@ -13,12 +13,12 @@ namespace mist_wavefront {
 
 /// What the kernel can render: triangle meshes (flat, or shaded with interpolated vertex
 /// normals) and spheres, modified Phong, GGX and Lambert materials, point lights (the course's
-/// attenuation), directional lights and quad lights (sampled by area, or by solid angle through
-/// mist's own code where mist's rule says so), picked uniformly or by power, a pinhole camera,
-/// NEE off, on or MIS (balance or power heuristic) with any number of light samples, stratified
-/// or not (under NEE off, every delta light once per vertex), hemisphere, cosine or BSDF
-/// bounces, Russian roulette, independent or Sobol' samples, emissive surfaces (found by rays
-/// only, as in mist: they are not lights to sample), technique AOVs (TileFilms).
+/// attenuation), directional lights and quad lights (sampled by area, or by solid angle as
+/// mist's spherical_rectangle.h does it where mist's rule says so), picked uniformly or by power, a
+/// pinhole camera, NEE off, on or MIS (balance or power heuristic) with any number of light
+/// samples, stratified or not (under NEE off, every delta light once per vertex), hemisphere,
+/// cosine or BSDF bounces, Russian roulette, independent or Sobol' samples, emissive surfaces
+/// (found by rays only, as in mist: they are not lights to sample), technique AOVs (TileFilms).
 struct KernelScene {
     RTCScene rtc = nullptr;
     /// By geomID: first triangle in the tables, and what the geometry is (GeometryKindCode:
@@ -84,11 +84,10 @@ struct KernelScene {
     const float* light_pmf = nullptr;
     const float* light_keep = nullptr;
     const uint32_t* light_alias = nullptr;
-    /// mist's own solid-angle set-up of quad light `light` seen from `p`, called lane by lane
-    /// where the rule above may apply: returns the solid angle sampled (0: sampled by area
-    /// there) and, when `u` is not null, warps it to the sample's (ab, ac) coordinates.
-    float (*quad_solid_angle)(const void* user, int light, const float p[3], float u[2]) = nullptr;
-    const void* light_user = nullptr;
+    /// quad_light.h's kMinSphericalSolidAngle and kMaxSphericalSolidAngle: where the rule above
+    /// applies but the solid angle is outside them, mist samples the light by area.
+    float min_spherical_solid_angle = 0;
+    float max_spherical_solid_angle = 0;
     /// A sphere's hit rebuilt by mist's own sphere_hit (a scalar call per lane that hit one):
     /// point, its error bound, unit normal, material.
     void (*sphere_hit)(const void* user, uint32_t prim, const float origin[3],
@@ -195,5 +194,13 @@ TileResult render_tile(const KernelScene& scene, const TileRequest& request, con
 /// a 1D draw in x (y = 0). For tests of the Sobol' nets.
 void sample_numbers(const KernelScene& scene, uint32_t pixel, const uint32_t sample[8],
                     uint32_t dim, bool pair, float x[8], float y[8]);
+
+/// The solid angle by which render_tile samples quad light `light[l]` from point
+/// (px[l], py[l], pz[l]) for each of 8 lanes l where the light's rule (quad_solid_angle_rule)
+/// says so, 0 where it samples the light by area, and (u1[l], u2[l]) warped there to the
+/// sample's fractions of the edges ab and ac. For tests against mist's spherical_rectangle.h.
+void quad_solid_angle_lanes(const KernelScene& scene, const int32_t light[8], const float px[8],
+                            const float py[8], const float pz[8], float u1[8], float u2[8],
+                            float solid_angle[8]);
 
 }  // namespace mist_wavefront

@@ -144,4 +144,22 @@ bool wavefront_sample_numbers(const Scene& scene, const RenderSettings& settings
 #endif
 }
 
+bool wavefront_quad_solid_angle(const Scene& scene, const RenderSettings& settings,
+                                const int32_t light[8], const Vec3f p[8], Vec2f u[8],
+                                float solid_angle[8]) {
+#ifdef MIST_HAS_WAVEFRONT_KERNEL
+    if (!wavefront_available()) return false;
+    const WavefrontScene tables(scene, settings);
+    float px[8], py[8], pz[8], u1[8], u2[8];
+    for (int l = 0; l < 8; ++l) px[l] = p[l].x, py[l] = p[l].y, pz[l] = p[l].z;
+    for (int l = 0; l < 8; ++l) u1[l] = u[l].x, u2[l] = u[l].y;
+    wf::quad_solid_angle_lanes(tables.kernel(), light, px, py, pz, u1, u2, solid_angle);
+    for (int l = 0; l < 8; ++l) u[l] = {u1[l], u2[l]};
+    return true;
+#else
+    (void)scene, (void)settings, (void)light, (void)p, (void)u, (void)solid_angle;
+    return false;
+#endif
+}
+
 }  // namespace mist

@@ -41,4 +41,12 @@ bool wavefront_sample_numbers(const Scene& scene, const RenderSettings& settings
                               const uint32_t sample[8], uint32_t dim, bool pair, float x[8],
                               float y[8]);
 
+/// The solid angle by which the wavefront kernel samples quad light `light[l]` of `scene` from
+/// p[l] under `settings` (0: by area), and u[l] warped to the sample's fractions of the edges
+/// there: see mist_wavefront::quad_solid_angle_lanes. False where this build or CPU has no
+/// wavefront kernel. For tests.
+bool wavefront_quad_solid_angle(const Scene& scene, const RenderSettings& settings,
+                                const int32_t light[8], const Vec3f p[8], Vec2f u[8],
+                                float solid_angle[8]);
+
 }  // namespace mist

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "renderer/lights/quad_light.h"
 #include "renderer/sampling/sampler.h"
 #include "renderer/sampling/sobol.h"
 #include "renderer/scene/surface_hit.h"
@@ -21,19 +22,6 @@ void sphere_hit_for_kernel(const void* user, uint32_t prim, const float origin[3
     sphere_hit(scene.spheres[prim], ray, t, hit);
     for (int i = 0; i < 3; ++i) p[i] = hit.p[i], p_error[i] = hit.p_error[i], normal[i] = hit.ng[i];
     *material = hit.material;
-}
-
-/// mist's solid-angle set-up of quad light `light` from p (KernelScene::quad_solid_angle).
-float quad_solid_angle_for_kernel(const void* user, int light, const float p[3], float u[2]) {
-    const auto& lu = *static_cast<const WavefrontScene::LightUser*>(user);
-    const QuadLight& q = lu.scene->lights[size_t(light)].quad;
-    const SphericalRectangle r = q.solid_angle_setup({p[0], p[1], p[2]}, lu.mode);
-    if (!(r.solid_angle > 0)) return 0.0f;
-    if (u) {
-        const Vec2f w = sample_spherical_rectangle(r, {u[0], u[1]});
-        u[0] = w.x, u[1] = w.y;
-    }
-    return r.solid_angle;
 }
 
 /// mist's stratified_2d cell of sample k (KernelScene::light_stratum).
@@ -199,9 +187,8 @@ WavefrontScene::WavefrontScene(const Scene& scene, const RenderSettings& s) {
         k.light_pmf = m_light_pmf.data(), k.light_keep = m_light_keep.data();
         k.light_alias = m_light_alias.data();
     }
-    k.quad_solid_angle = quad_solid_angle_for_kernel;
-    m_light_user = {&scene, mode};
-    k.light_user = &m_light_user;
+    k.min_spherical_solid_angle = kMinSphericalSolidAngle;
+    k.max_spherical_solid_angle = kMaxSphericalSolidAngle;
     k.light_samples = std::max(s.light_samples, 1);
     k.delta_lights = scene.delta_lights.data();
     k.delta_light_count = int(scene.delta_lights.size());

@@ -23,12 +23,6 @@ class WavefrontScene {
     WavefrontScene(const WavefrontScene&) = delete;
     WavefrontScene& operator=(const WavefrontScene&) = delete;
 
-    /// What KernelScene::quad_solid_angle reads (its light_user).
-    struct LightUser {
-        const Scene* scene = nullptr;
-        QuadLightSampling mode = QuadLightSampling::Auto;
-    };
-
     const mist_wavefront::KernelScene& kernel() const { return m_kernel; }
     mist_wavefront::KernelScene& kernel() { return m_kernel; }
 
@@ -41,7 +35,6 @@ class WavefrontScene {
         m_light_attenuation, m_quad_ab, m_quad_ac, m_quad_normal, m_quad_area, m_quad_error,
         m_quad_centre, m_quad_near_distance2, m_light_pmf, m_light_keep, m_emission;
     std::vector<uint32_t> m_light_alias, m_sphere_material;
-    LightUser m_light_user;
     mist_wavefront::KernelScene m_kernel;
 };
 
