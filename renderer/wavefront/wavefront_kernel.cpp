@@ -385,9 +385,9 @@ vf spherical_solid_angle(const KernelScene& sc, const Tables& t, vi mask, vu cor
     for (int h = 0; h < 2; ++h) r[h] = spherical_lanes::setup(o[h], s[h], ex[h], ey[h]);
     // mist keeps the solid angle as a float, and samples with that float.
     vf omega = to_float(r[0].solid_angle, r[1].solid_angle);
-    omega = mask & (omega >= sc.min_spherical_solid_angle) & (omega <= sc.max_spherical_solid_angle)
-                ? omega
-                : vf{};
+    const vi within =
+        (omega >= sc.min_spherical_solid_angle) & (omega <= sc.max_spherical_solid_angle);
+    omega = (mask & within) ? omega : vf{};
     if (u1 && any(omega > 0)) {
         vd omega_d[2], v1[2], v2[2], a[2], b[2];
         to_double(omega, omega_d[0], omega_d[1]);
