@@ -24,7 +24,8 @@ struct SphericalRectangle {
 
 namespace spherical_detail {
 /// pi in double: with mist's float kPi in k below, every sampled angle was off by its rounding
-/// (8.7e-8), which moved the sampled column by up to 3e-5 of the edge at small solid angles.
+/// (8.7e-8), which moved the sampled point by up to 1.2e-3 of the edge at the smallest solid
+/// angles sampled so (wavefront_spherical_test.cpp).
 inline constexpr double kPiDouble = 3.14159265358979323846;
 struct D3 {
     double x, y, z;

@@ -4,7 +4,8 @@
 // angle is a difference of angles that nearly cancel), with its formulas. Included by
 // wavefront_kernel.cpp only: it is compiled for AVX2 and FMA and includes nothing of mist's, so
 // atan, sin and cos are fitted here (GCC has no vector form of std::atan or std::sin to call).
-// Its floats are mist's in every lane tested (wavefront_spherical_test.cpp).
+// Its floats are within one float step of mist's in every lane tested
+// (wavefront_spherical_test.cpp).
 #include <immintrin.h>
 
 #include <cstddef>

@@ -7,6 +7,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <memory>
 #include <random>
 #include <string>
@@ -26,6 +27,13 @@ int ulps_apart(float a, float b) {
     return n;
 }
 
+/// A float as text that reads back as the same float.
+std::string exact(float x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", double(x));
+    return text;
+}
+
 /// Rectangular quad lights from 0.01 to 20 units wide, turned every way: edges ab and ac are
 /// orthogonal (mist samples only rectangles by solid angle).
 std::string lights_scene(std::mt19937& rng, int count) {
@@ -35,13 +43,12 @@ std::string lights_scene(std::mt19937& rng, int count) {
         Vec3f a{unit(rng), unit(rng), unit(rng)}, b{unit(rng), unit(rng), unit(rng)};
         a = normalize(a);
         b = normalize(b - a * dot(a, b));
+        b = normalize(b - a * dot(a, b));  // twice: once leaves |cos| up to ~1e-6 in float
         a = a * std::pow(10.0f, size(rng)), b = b * std::pow(10.0f, size(rng));
         const Vec3f corner{3 * unit(rng), 3 * unit(rng), 3 * unit(rng)};
-        text += "quadLight " + std::to_string(corner.x) + " " + std::to_string(corner.y) + " " +
-                std::to_string(corner.z);
+        text += "quadLight " + exact(corner.x) + " " + exact(corner.y) + " " + exact(corner.z);
         for (const Vec3f& e : {a, b})
-            text +=
-                " " + std::to_string(e.x) + " " + std::to_string(e.y) + " " + std::to_string(e.z);
+            text += " " + exact(e.x) + " " + exact(e.y) + " " + exact(e.z);
         text += " 1 1 1\n";
     }
     return text;
@@ -100,16 +107,20 @@ TEST(WavefrontSpherical, SolidAngleAndSamplesAreMistsToFloatPrecision) {
     test::LoadedScene loaded = test::load_test_text(lights_scene(rng, 48));
     const std::unique_ptr<Scene> scene = build_scene(loaded.desc);
     ASSERT_EQ(scene->lights.size(), 48u);
+    int rectangles = 0;
+    for (const Light& l : scene->lights) rectangles += l.quad.rectangle;
+    EXPECT_EQ(rectangles, 48);
     for (QuadLightSampling mode : {QuadLightSampling::SolidAngle, QuadLightSampling::Auto}) {
         RenderSettings s = loaded.settings;
         s.quad_light_sampling = mode;
         const Worst w = compare(*scene, s, mode, rng, 4000);
         if (w.compared == 0) GTEST_SKIP() << "this build or CPU has no wavefront kernel";
         // Both compute in double and round to float: at most one float step apart, where the
-        // two doubles fall on either side of a rounding boundary (measured: equal in every lane).
+        // two doubles fall on either side of a rounding boundary (measured: the solid angles
+        // equal in every lane, the points at most 1.5e-8 apart).
         EXPECT_LE(w.omega_ulps, 1);
         EXPECT_LE(w.uv, 1.2e-7f);
-        // Enough lanes on the solid-angle path to say so (measured: 8806 and 3435 of 32000).
+        // Enough lanes on the solid-angle path to say so (measured: 25859 and 10089 of 32000).
         EXPECT_GT(w.sampled, 1000);
         std::printf("mode %s: %d lanes, %d sampled by solid angle; worst %d ulp, uv %.3g\n",
                     mode == QuadLightSampling::Auto ? "auto" : "solid_angle", w.compared, w.sampled,
