@@ -365,21 +365,36 @@ inline vf to_float(spherical_lanes::vd lo, spherical_lanes::vd hi) {
     return vf(_mm256_set_m128(_mm256_cvtpd_ps(__m256d(hi)), _mm256_cvtpd_ps(__m256d(lo))));
 }
 
-/// mist's solid-angle sampling of the quad lights `quad` (their corners in the light table's
-/// rows `corner`) from p on the lanes of `mask` (solid_angle_lanes), as its QuadLight::sample
-/// and pdf_solid_angle do it: the solid angle sampled, 0 where mist samples by area instead
-/// (outside `mask` or its limits); with `u1` not null, (u1, u2) warped where it is not 0 to the
-/// sample's fractions of the edges ab and ac. In double, 4 lanes at a time.
-vf spherical_solid_angle(const KernelScene& sc, const Tables& t, vi mask, vu corner, vu quad, vf px,
-                         vf py, vf pz, vf* u1, vf* u2) {
+/// Quad lights' geometry per lane: the corner, the edges ab and ac, the emitting normal.
+struct QuadLanes {
+    vf cx, cy, cz, abx, aby, abz, acx, acy, acz, nx, ny, nz;
+};
+
+/// The quad lights of rows `quad` (the corner from the light table's rows `corner`, which for a
+/// quad light are the same: quad lights come first there).
+inline QuadLanes quad_lanes(const Tables& t, vu corner, vu quad) {
+    return {t.light_position[0](corner), t.light_position[1](corner), t.light_position[2](corner),
+            t.quad_ab[0](quad),          t.quad_ab[1](quad),          t.quad_ab[2](quad),
+            t.quad_ac[0](quad),          t.quad_ac[1](quad),          t.quad_ac[2](quad),
+            t.quad_normal[0](quad),      t.quad_normal[1](quad),      t.quad_normal[2](quad)};
+}
+
+/// mist's solid-angle sampling of the quad lights `q` from p on the lanes of `mask`
+/// (solid_angle_lanes), as its QuadLight::sample and pdf_solid_angle do it: the solid angle
+/// sampled, 0 where mist samples by area instead (outside `mask` or its limits); with `u1` not
+/// null, (u1, u2) warped where it is not 0 to the sample's fractions of the edges ab and ac. In
+/// double, 4 lanes at a time.
+vf spherical_solid_angle(const KernelScene& sc, vi mask, const QuadLanes& q, vf px, vf py, vf pz,
+                         vf* u1, vf* u2) {
     using spherical_lanes::vd;
     vd o[2][3], s[2][3], ex[2][3], ey[2][3];
-    const vf p[3] = {px, py, pz};
+    const vf p[3] = {px, py, pz}, corner[3] = {q.cx, q.cy, q.cz};
+    const vf ab[3] = {q.abx, q.aby, q.abz}, ac[3] = {q.acx, q.acy, q.acz};
     for (int c = 0; c < 3; ++c) {
         to_double(p[c], o[0][c], o[1][c]);
-        to_double(t.light_position[c](corner), s[0][c], s[1][c]);
-        to_double(t.quad_ab[c](quad), ex[0][c], ex[1][c]);
-        to_double(t.quad_ac[c](quad), ey[0][c], ey[1][c]);
+        to_double(corner[c], s[0][c], s[1][c]);
+        to_double(ab[c], ex[0][c], ex[1][c]);
+        to_double(ac[c], ey[0][c], ey[1][c]);
     }
     spherical_lanes::Rectangle r[2];
     for (int h = 0; h < 2; ++h) r[h] = spherical_lanes::setup(o[h], s[h], ex[h], ey[h]);
@@ -400,20 +415,6 @@ vf spherical_solid_angle(const KernelScene& sc, const Tables& t, vi mask, vu cor
         *u2 = sampled ? to_float(b[0], b[1]) : *u2;
     }
     return omega;
-}
-
-/// Quad lights' geometry per lane: the corner, the edges ab and ac, the emitting normal.
-struct QuadLanes {
-    vf cx, cy, cz, abx, aby, abz, acx, acy, acz, nx, ny, nz;
-};
-
-/// The quad lights of rows `quad` (the corner from the light table's rows `corner`, which for a
-/// quad light are the same: quad lights come first there).
-inline QuadLanes quad_lanes(const Tables& t, vu corner, vu quad) {
-    return {t.light_position[0](corner), t.light_position[1](corner), t.light_position[2](corner),
-            t.quad_ab[0](quad),          t.quad_ab[1](quad),          t.quad_ab[2](quad),
-            t.quad_ac[0](quad),          t.quad_ac[1](quad),          t.quad_ac[2](quad),
-            t.quad_normal[0](quad),      t.quad_normal[1](quad),      t.quad_normal[2](quad)};
 }
 
 /// A ray that found quad light emission: the hit (lanes light_hit, prim, u, v), the ray's
@@ -460,8 +461,8 @@ __attribute__((always_inline)) inline Emission emission(const KernelScene& sc, c
         const vi near = solid_angle_lanes(t, q.light_hit & front & (q.depth > 0) & (pdf_light > 0),
                                           light, q.from_x, q.from_y, q.from_z);
         if (any(near)) {
-            const vf omega = spherical_solid_angle(sc, t, near, light, light, q.from_x, q.from_y,
-                                                   q.from_z, nullptr, nullptr);
+            const vf omega =
+                spherical_solid_angle(sc, near, ql, q.from_x, q.from_y, q.from_z, nullptr, nullptr);
             pdf_light = omega > 0 ? pmf / vmax(omega, splat(1e-30f)) : pdf_light;
         }
     }
@@ -1024,8 +1025,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
             const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
             vf s1 = ul1, s2 = ul2;
             const vf omega =
-                any(near) ? spherical_solid_angle(sc, t, near, lrow, qrow, px, py, pz, &s1, &s2)
-                          : zero;
+                any(near) ? spherical_solid_angle(sc, near, ql, px, py, pz, &s1, &s2) : zero;
             // The light point: the point light itself, or corner + s1 ab + s2 ac.
             const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
             const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
@@ -1274,7 +1274,8 @@ void quad_solid_angle_lanes(const KernelScene& sc, const int32_t light[8], const
     const vu row = vu(ldi(rows));
     const vi mask = solid_angle_lanes(t, vi{} - 1, row, ldf(p[0]), ldf(p[1]), ldf(p[2]));
     vf a = ldf(u[0]), b = ldf(u[1]);
-    st(out, spherical_solid_angle(sc, t, mask, row, row, ldf(p[0]), ldf(p[1]), ldf(p[2]), &a, &b));
+    st(out, spherical_solid_angle(sc, mask, quad_lanes(t, row, row), ldf(p[0]), ldf(p[1]),
+                                  ldf(p[2]), &a, &b));
     st(u[0], a), st(u[1], b);
     __builtin_memcpy(u1, u[0], sizeof u[0]), __builtin_memcpy(u2, u[1], sizeof u[1]);
     __builtin_memcpy(solid_angle, out, sizeof out);
