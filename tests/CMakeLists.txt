@@ -41,7 +41,6 @@ target_link_libraries(mist_test_support PUBLIC mist_api GTest::gtest)
 target_include_directories(mist_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mist_test_support PUBLIC
   MIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
-  MIST_SHARED_DIR="${PROJECT_SOURCE_DIR}/../shared"
   MIST_TEST_OUTPUT_DIR="${CMAKE_BINARY_DIR}/test-output")
 set_target_properties(mist_test_support PROPERTIES LINKER_LANGUAGE CXX)
 

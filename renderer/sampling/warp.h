@@ -1,6 +1,6 @@
 #pragma once
 // Warps from the unit square to directions, each beside its pdf (solid-angle measure, local
-// frame with +z the axis). Formulas follow CSE 168 lecture 9 (../shared/seed/) and pbrt-v4
+// frame with +z the axis). Formulas follow CSE 168 lecture 9 (importance sampling and MIS) and pbrt-v4
 // util/sampling.h.
 #include <algorithm>
 #include <cmath>
