@@ -62,43 +62,14 @@ pkg_check_modules(HTTPLIB REQUIRED IMPORTED_TARGET cpp-httplib)
 pkg_check_modules(SQLITE3 REQUIRED IMPORTED_TARGET sqlite3)
 find_package(spdlog REQUIRED)
 
-# ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
-file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
-# The wavefront kernel is AVX2 and FMA code: that one file is compiled for them, on x86-64
-# compilers that take the flags; wavefront_render.cpp checks the CPU before it calls it.
-include(CheckCXXCompilerFlag)
-check_cxx_compiler_flag("-mavx2 -mfma" MIST_COMPILER_HAS_AVX2)
-set(MIST_WAVEFRONT_KERNEL ${PROJECT_SOURCE_DIR}/renderer/wavefront/wavefront_kernel.cpp)
-if(MIST_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
-  set(MIST_HAS_WAVEFRONT_KERNEL ON)
-  set_source_files_properties(${MIST_WAVEFRONT_KERNEL} PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
-else()
-  set(MIST_HAS_WAVEFRONT_KERNEL OFF)
-  list(REMOVE_ITEM MIST_RENDERER_SOURCES ${MIST_WAVEFRONT_KERNEL})
-endif()
-add_library(mist_renderer STATIC ${MIST_RENDERER_SOURCES})
-target_include_directories(mist_renderer PUBLIC ${PROJECT_SOURCE_DIR})
-target_link_libraries(mist_renderer PUBLIC embree TBB::tbb PkgConfig::OIIO Threads::Threads)
-if(MIST_HAS_WAVEFRONT_KERNEL)
-  target_compile_definitions(mist_renderer PRIVATE MIST_HAS_WAVEFRONT_KERNEL=1)
-endif()
-
-# ---- api: scene and settings formats, validation (shared by CLI and server). ----
-file(GLOB_RECURSE MIST_API_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/api/*.cpp)
-add_library(mist_api STATIC ${MIST_API_SOURCES})
-target_link_libraries(mist_api PUBLIC mist_renderer nlohmann_json::nlohmann_json PRIVATE PkgConfig::TINYOBJ)
-
-# ---- the mist executable: subcommands over api/ and renderer/. ----
-file(GLOB_RECURSE MIST_SERVER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/server/*.cpp)
-# The JSON Schemas are compiled in, so /v1/schema works wherever the binary runs.
-file(READ ${PROJECT_SOURCE_DIR}/api/schema/scene.schema.json MIST_SCENE_SCHEMA)
-file(READ ${PROJECT_SOURCE_DIR}/api/schema/settings.schema.json MIST_SETTINGS_SCHEMA)
-configure_file(${PROJECT_SOURCE_DIR}/server/schemas.cpp.in ${PROJECT_BINARY_DIR}/generated/schemas.cpp @ONLY)
-set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
-  ${PROJECT_SOURCE_DIR}/api/schema/scene.schema.json ${PROJECT_SOURCE_DIR}/api/schema/settings.schema.json)
-add_executable(mist ${MIST_SERVER_SOURCES} ${PROJECT_BINARY_DIR}/generated/schemas.cpp)
-target_link_libraries(mist PRIVATE mist_api PkgConfig::CLI11 PkgConfig::HTTPLIB PkgConfig::SQLITE3 spdlog::spdlog)
-target_compile_definitions(mist PRIVATE MIST_VERSION="${PROJECT_VERSION}")
+# One folder per layer, each a static library; dependencies point one way, so the linker
+# refuses a call against the grain (docs/architecture.md):
+#   app (the mist executable) -> server -> compare -> formats -> renderer
+add_subdirectory(renderer)
+add_subdirectory(formats)
+add_subdirectory(compare)
+add_subdirectory(server)
+add_subdirectory(app)
 
 if(MIST_BUILD_TESTS)
   enable_testing()

@@ -1,5 +1,5 @@
 #!/usr/bin/env python3
-"""How render time grows with pixels, spp, triangle count and light count (issue 6).
+"""How render time grows with pixels, spp, triangle count and light count.
 
 Generates small `.test` scenes in a temporary folder, renders each with `mist render --stats`
 and prints Markdown tables of seconds, samples/s and the growth factor against the previous row.

@@ -13,7 +13,7 @@
 // alone). Measured on the course's Cornell box (48 px, MIS, max 4096 spp, against a uniform
 // 1024-spp reference): with each pixel's own error deciding, target 0.1-0.3 came out biased
 // dark (whole-image |Z| 13-15); with the 3x3 rule, consistent at target 0.2 and 0.3 (|Z| 0.7,
-// 1.1) with 2823 and 1677 spp on average instead of 4096 (tests/api/adaptive_image_test.cpp).
+// 1.1) with 2823 and 1677 spp on average instead of 4096 (tests/compare/adaptive_image_test.cpp).
 #include <cstdint>
 #include <vector>
 

@@ -1,7 +1,7 @@
 #pragma once
-// Sampling settings of one render. Plain data; api/settings.cpp parses them from key=value
+// Sampling settings of one render. Plain data; formats/settings.cpp parses them from key=value
 // strings and JSON and documents every default. The defaults below are mist's own; the course
-// .test reader sets the course's defaults explicitly (see api/cse168_format.h).
+// .test reader sets the course's defaults explicitly (see formats/cse168_format.h).
 #include <cstdint>
 
 #include "renderer/lights/quad_light.h"

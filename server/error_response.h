@@ -6,7 +6,7 @@
 #include <string>
 #include <vector>
 
-#include "api/diagnostics.h"
+#include "formats/diagnostics.h"
 
 namespace mist::server {
 

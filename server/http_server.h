@@ -6,7 +6,7 @@
 #include <atomic>
 #include <string>
 
-#include "server/job_service.h"
+#include "server/jobs/job_service.h"
 #include "server/metrics.h"
 #include "server/server_config.h"
 
@@ -48,7 +48,7 @@ void register_comparison_routes(HttpServer& server);
 void cancel_job(HttpServer& server, int64_t id, httplib::Response& res, const char* kind);
 void register_health_routes(HttpServer& server);
 
-/// The JSON Schemas of api/schema/, compiled in (generated at build time).
+/// The JSON Schemas of formats/schema/, compiled in (generated at build time).
 extern const char* const kSceneSchemaJson;
 extern const char* const kSettingsSchemaJson;
 

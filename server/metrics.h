@@ -8,7 +8,7 @@
 #include <string>
 #include <vector>
 
-#include "server/job.h"
+#include "server/jobs/job.h"
 
 namespace mist::server {
 

@@ -3,7 +3,7 @@
 #include <filesystem>
 #include <string>
 
-#include "api/job_request.h"
+#include "server/requests/job_request.h"
 
 namespace mist::server {
 

@@ -5,12 +5,13 @@ include(GoogleTest)
 #   *_test.cpp        fast unit tests                    (label fast)
 #   *_stat_test.cpp   chi-square and other statistics    (label statistical)
 #   *_image_test.cpp  whole renders against references   (label image)
-#   tests/cli/*       the real mist binary               (label cli)
-#   tests/server/*    the real mist serve over HTTP      (label server)
+#   tests/app/*       the real mist binary               (label cli)
+#   tests/server/*    the real mist serve over HTTP      (label server), except
+#   tests/server/requests/*, unit tests of the request bodies, grouped by suffix as above
 #   tests/stress/*    numerical stress and bad input     (label stress)
 file(GLOB_RECURSE MIST_ALL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB_RECURSE MIST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
-file(GLOB_RECURSE MIST_SERVER_TEST_HELPERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cpp)
+file(GLOB MIST_SERVER_TEST_HELPERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/server/*.cpp)
 list(FILTER MIST_SERVER_TEST_HELPERS EXCLUDE REGEX "_test\\.cpp$")
 file(GLOB_RECURSE MIST_STRESS_TEST_HELPERS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/stress/*.cpp)
 list(FILTER MIST_STRESS_TEST_HELPERS EXCLUDE REGEX "_test\\.cpp$")
@@ -21,11 +22,11 @@ set(MIST_CLI_TESTS "")
 set(MIST_SERVER_TESTS "")
 set(MIST_STRESS_TESTS "")
 foreach(f ${MIST_ALL_TESTS})
-  if(f MATCHES "/cli/")
+  if(f MATCHES "/tests/app/")
     list(APPEND MIST_CLI_TESTS ${f})
-  elseif(f MATCHES "/server/")
+  elseif(f MATCHES "/tests/server/" AND NOT f MATCHES "/tests/server/requests/")
     list(APPEND MIST_SERVER_TESTS ${f})
-  elseif(f MATCHES "/stress/")
+  elseif(f MATCHES "/tests/stress/")
     list(APPEND MIST_STRESS_TESTS ${f})
   elseif(f MATCHES "_stat_test\\.cpp$")
     list(APPEND MIST_STAT_TESTS ${f})
@@ -37,7 +38,7 @@ foreach(f ${MIST_ALL_TESTS})
 endforeach()
 
 add_library(mist_test_support STATIC ${MIST_SUPPORT_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/support/test_paths.h)
-target_link_libraries(mist_test_support PUBLIC mist_api GTest::gtest)
+target_link_libraries(mist_test_support PUBLIC mist_server GTest::gtest)
 target_include_directories(mist_test_support PUBLIC ${PROJECT_SOURCE_DIR})
 target_compile_definitions(mist_test_support PUBLIC
   MIST_SOURCE_DIR="${PROJECT_SOURCE_DIR}"
@@ -69,9 +70,19 @@ if(TARGET mist_server_tests)
   target_link_libraries(mist_server_tests PRIVATE PkgConfig::HTTPLIB)
 endif()
 
+# The layers' include direction (app -> server -> compare -> formats -> renderer), and the
+# check's own negative control (planted violations in a scratch tree must each be found).
+find_package(Python3 COMPONENTS Interpreter)
+if(Python3_Interpreter_FOUND)
+  add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layering
+                                 ${PROJECT_SOURCE_DIR})
+  add_test(NAME layering_self_test
+           COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layering --self-test)
+  set_tests_properties(layering layering_self_test PROPERTIES LABELS fast)
+endif()
+
 # bench/cycles: the Blender Cycles exporter, EXR reader and scale check (Python 3 standard
 # library; Blender itself is not needed). Runs the real mist binary for `mist convert`.
-find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME cycles_exporter
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/bench/cycles/test_export.py

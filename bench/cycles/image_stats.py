@@ -4,7 +4,7 @@ import math
 from statistics import NormalDist
 
 # mist's relMSE: (x - ref)^2 / (ref^2 + eps) averaged over pixels and channels
-# (api/comparison_metrics.cpp, kRelMseEps).
+# (compare/comparison_metrics.cpp, kRelMseEps).
 REL_MSE_EPS = 1e-2
 CHANNELS = ("R", "G", "B")
 

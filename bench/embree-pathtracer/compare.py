@@ -1,7 +1,7 @@
 #!/usr/bin/env python3
 """mist and Embree's tutorial path tracer against Embree alone, each on its own rays.
 
-Issue 6's hardware-limit target compares a renderer's rays/s with Embree tracing the same rays and
+The hardware-limit figure compares a renderer's rays/s with Embree tracing the same rays and
 nothing else. `mist bench` measures that for mist from its own ray log; this driver measures it the
 same way for any renderer that calls Embree's C API, through the LD_PRELOAD library ray_shim.so:
   - render rays/s: the rays the shim counts, over wall time, differential between a low-spp and a

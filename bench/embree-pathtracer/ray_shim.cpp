@@ -3,7 +3,7 @@
 // rtcIntersect8 and rtcOccluded8) and, with MIST_RAY_SHIM_RECORD=N, keeps N rays of each rendering
 // thread and replays them through the same scene, with the same context, in a loop that does
 // nothing else: Embree alone on that renderer's own ray distribution, as `mist bench` measures it
-// for mist. The ratio of the two (renderer rays/s over replay rays/s) is issue 6's "close to the
+// for mist. The ratio of the two (renderer rays/s over replay rays/s) is the "close to the
 // hardware limit" figure, measured the same way for any renderer that calls Embree's C API: mist
 // and Embree's own tutorial path tracer.
 //

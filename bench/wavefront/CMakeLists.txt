@@ -3,7 +3,7 @@
 # A benchmark; make test runs it only on small renders, for its image comparison and its
 # refusals (test_probe.py).
 add_executable(mist_wavefront_probe wavefront_probe.cpp)
-target_link_libraries(mist_wavefront_probe PRIVATE mist_api)
+target_link_libraries(mist_wavefront_probe PRIVATE mist_compare)
 set_target_properties(mist_wavefront_probe PROPERTIES RUNTIME_OUTPUT_DIRECTORY ${PROJECT_BINARY_DIR})
 
 if(MIST_BUILD_TESTS)

@@ -69,12 +69,12 @@ def main():
     expect(r.returncode == 0 and ": agree" in r.stdout and "8-wide/1" in r.stdout,
            "single rays: images agree", r)
 
-    # OBJ meshes with vertex normals (shading normals since session 13).
+    # OBJ meshes with vertex normals (shading normals).
     r = run(probe, ROOT / "scenes" / "meshes.json", "--spp", 4, *quick)
     expect(r.returncode == 0 and ": agree" in r.stdout, "meshes.json: images agree", r)
 
     with tempfile.TemporaryDirectory() as tmp:
-        # A directional light beside the point light (since session 13), under NEE on and off
+        # A directional light beside the point light, under NEE on and off
         # (where every delta light is sampled at every vertex), and two light samples.
         for name, extra in (("directional", ""),
                             ("directional_nee_off", "nexteventestimation off\n"),

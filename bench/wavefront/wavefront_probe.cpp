@@ -1,5 +1,5 @@
 // mist_wavefront_probe: how close to Embree alone does the wavefront path tracer with 8-wide
-// shading come, on the scenes it can render (issue 6, target 2)? It renders one scene with
+// shading come, on the scenes it can render? It renders one scene with
 // mist's specialised kernel and with the wavefront kernel (renderer/wavefront/), in
 // alternated runs on the same threads; records a stretch of each one's rays and traces them
 // again with Embree alone (replay_rays, every ray one by one with rtcIntersect1 /
@@ -18,11 +18,11 @@
 #include <string>
 #include <vector>
 
-#include "api/comparison.h"
-#include "api/scene_loader.h"
-#include "api/settings.h"
+#include "compare/comparison.h"
+#include "compare/raw_throughput.h"
+#include "formats/scene_loader.h"
+#include "formats/settings.h"
 #include "renderer/render.h"
-#include "renderer/scene/raw_throughput.h"
 #include "renderer/wavefront/wavefront_render.h"
 
 #include <nlohmann/json.hpp>

@@ -1,6 +1,6 @@
 #pragma once
 // The rays a render traces, recorded in the order it traces them, so that mist bench can trace
-// exactly the same rays again with nothing else around them (renderer/scene/raw_throughput.h):
+// exactly the same rays again with nothing else around them (compare/raw_throughput.h):
 // the renderer's rays/s over that replay's is its overhead on the same ray distribution.
 // Recording costs one predictable branch per ray when off (TraceCounters::log is null).
 #include <embree3/rtcore.h>

@@ -108,7 +108,7 @@ class Scene {
 };
 
 /// Builds the runtime scene. Throws std::invalid_argument for an inconsistent description (the
-/// api/ readers validate first, so this is a last line of defence) and std::runtime_error when
+/// formats/ readers validate first, so this is a last line of defence) and std::runtime_error when
 /// Embree fails.
 std::unique_ptr<Scene> build_scene(const SceneDesc& desc);
 

@@ -1,5 +1,5 @@
 #pragma once
-// Numeric sanity of scene descriptions, shared by the readers in api/ (which locate the problem
+// Numeric sanity of scene descriptions, shared by the readers in formats/ (which locate the problem
 // in the user's file) and build_scene() (the last line of defence). Every input number is
 // already finite when these run; what they catch is finite input whose products are not floats:
 // a transform taking a vertex, sphere or light to infinity, a light whose area or power

@@ -1,6 +1,6 @@
 #pragma once
-// Plain description of a scene, as the readers in api/ produce it (the course .test format and,
-// later, mist's JSON format). Nothing here is built for rendering: scene_build.cpp turns a
+// Plain description of a scene, as the readers in formats/ produce it (the course .test format and
+// mist's JSON format). Nothing here is built for rendering: scene_build.cpp turns a
 // SceneDesc into the immutable runtime Scene. Everything is in world space except spheres,
 // which keep an object-to-world transform so that ellipsoids are exact.
 #include <array>

@@ -1,6 +1,6 @@
 #pragma once
 // Invariant checks for mist's own bugs (never for bad user input, which is reported as a
-// diagnostic by api/). MIST_CHECK is always on; MIST_DCHECK only in debug builds, so it may sit
+// diagnostic by formats/). MIST_CHECK is always on; MIST_DCHECK only in debug builds, so it may sit
 // inside the sample loop.
 #include <cstdio>
 #include <cstdlib>

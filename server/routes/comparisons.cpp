@@ -1,5 +1,6 @@
-// /v1/comparisons: submit, list, get, events, cancel, delete, and the outputs of api/comparison.h
-// (report, grid, plot, per-strategy images). A comparison is a job record of kind "comparison".
+// /v1/comparisons: submit, list, get, events, cancel, delete, and the outputs of
+// compare/comparison.h (report, grid, plot, per-strategy images). A comparison is a job record of
+// kind "comparison".
 #include "server/error_response.h"
 #include "server/http_server.h"
 #include "server/routes/job_resource.h"

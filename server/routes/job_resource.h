@@ -3,7 +3,7 @@
 // a comparison (GET /v1/comparisons/{id}).
 #include <nlohmann/json.hpp>
 
-#include "server/job.h"
+#include "server/jobs/job.h"
 
 namespace mist::server {
 

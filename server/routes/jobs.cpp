@@ -1,10 +1,10 @@
 // /v1/jobs: submit, validate, list, get, cancel, delete, images, and Server-Sent Events.
 #include <spdlog/spdlog.h>
 
-#include "api/job_request.h"
-#include "api/scene_json.h"
+#include "formats/scene_json.h"
 #include "server/error_response.h"
 #include "server/http_server.h"
+#include "server/requests/job_request.h"
 #include "server/routes/job_resource.h"
 #include "server/routes/route_helpers.h"
 

@@ -4,7 +4,7 @@
 #include <fstream>
 #include <sstream>
 
-#include "api/scene_json.h"
+#include "formats/scene_json.h"
 #include "server/error_response.h"
 #include "server/http_server.h"
 

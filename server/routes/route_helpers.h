@@ -8,7 +8,7 @@
 #include <optional>
 #include <string>
 
-#include "server/job.h"
+#include "server/jobs/job.h"
 
 namespace mist::server {
 

@@ -1,13 +1,13 @@
-// libFuzzer target: the CSE 168 `.test` reader (api/cse168_format.h) on arbitrary bytes. An
+// libFuzzer target: the CSE 168 `.test` reader (formats/cse168_format.h) on arbitrary bytes. An
 // accepted file must give a renderable scene (fuzz_oracles.h), settings that apply, and survive
 // `mist convert`: scene_to_json read back by the JSON reader gives the same scene.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "api/cse168_format.h"
-#include "api/scene_json.h"
-#include "tests/api/scene_json_compare.h"
+#include "formats/cse168_format.h"
+#include "formats/scene_json.h"
+#include "tests/formats/scene_json_compare.h"
 #include "tests/fuzz/fuzz_oracles.h"
 
 extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {

@@ -9,7 +9,7 @@
 #include <string>
 #include <string_view>
 
-#include "api/diagnostics.h"
+#include "formats/diagnostics.h"
 #include "renderer/scene/scene_desc.h"
 
 namespace mist::fuzz {

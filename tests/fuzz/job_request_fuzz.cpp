@@ -1,17 +1,17 @@
 // libFuzzer target: the bodies of POST /v1/jobs (and /v1/jobs:validate) and POST
-// /v1/comparisons, parsed and validated as the server does (api/job_request.h,
-// api/comparison_request.h) but without HTTP. Every body is tried as both. A rejected body must
-// get diagnostics located by JSON pointer that the server can encode; an accepted one must be
-// within the server's limits and must come back from what the job store keeps (to_spec() as
+// /v1/comparisons, parsed and validated as the server does (server/requests/job_request.h,
+// server/requests/comparison_request.h) but without HTTP. Every body is tried as both. A rejected
+// body must get diagnostics located by JSON pointer that the server can encode; an accepted one
+// must be within the server's limits and must come back from what the job store keeps (to_spec() as
 // text, then *_from_spec), or a restart would lose the job.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "api/comparison_request.h"
-#include "api/job_request.h"
-#include "api/scene_json.h"
-#include "tests/api/scene_json_compare.h"
+#include "formats/scene_json.h"
+#include "server/requests/comparison_request.h"
+#include "server/requests/job_request.h"
+#include "tests/formats/scene_json_compare.h"
 #include "tests/fuzz/fuzz_oracles.h"
 
 namespace {

@@ -1,13 +1,13 @@
-// libFuzzer target: mist's JSON scene reader and the JSON settings reader (api/scene_json.h,
-// api/settings.h, and load_settings_file's document shapes) on arbitrary bytes. OBJ references
+// libFuzzer target: mist's JSON scene reader and the JSON settings reader (formats/scene_json.h,
+// formats/settings.h, and load_settings_file's document shapes) on arbitrary bytes. OBJ references
 // resolve in the shipped scenes/ folder. An accepted scene must be renderable (fuzz_oracles.h)
 // and survive a write + read (scene_to_json) unchanged.
 #include <cstddef>
 #include <cstdint>
 #include <string_view>
 
-#include "api/scene_json.h"
-#include "tests/api/scene_json_compare.h"
+#include "formats/scene_json.h"
+#include "tests/formats/scene_json_compare.h"
 #include "tests/fuzz/fuzz_oracles.h"
 
 namespace {

@@ -201,7 +201,7 @@ TEST(ServerJobs, WavefrontKernelJobSaysWhichKernelRendered) {
     json body = cornell_job(32, 32, 8);
     body["settings"]["kernel"] = "wavefront";
     const int64_t id = job_id(server.submit(body));
-    json with_aovs = body;  // technique AOVs, which the wavefront kernel writes since session 13
+    json with_aovs = body;  // technique AOVs, which the wavefront kernel writes
     with_aovs["settings"]["technique_aovs"] = true;
     const int64_t id_aovs = job_id(server.submit(with_aovs));
     const json j = server.wait_status(id, "succeeded");

@@ -165,10 +165,10 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     ASSERT_EQ(schema.status, 200) << schema.describe();
     const json sj = schema.json_body();
     for (const char* name : {"scene", "settings"}) {
-        std::ifstream file(source_dir() / "api" / "schema" / (std::string(name) + ".schema.json"));
+        std::ifstream file(source_dir() / "formats" / "schema" / (std::string(name) + ".schema.json"));
         ASSERT_TRUE(file) << name;
         EXPECT_EQ(sj[name], json::parse(file))
-            << "/v1/schema's " << name << " is not api/schema/" << name << ".schema.json";
+            << "/v1/schema's " << name << " is not formats/schema/" << name << ".schema.json";
     }
     EXPECT_EQ(server.terminate(), 0);
 }

@@ -2,7 +2,7 @@
 // 1e400, negative or zero sizes and radii, zero-area lights, singular transforms, and finite
 // numbers whose products overflow (a transform that takes a vertex, a sphere or a light to
 // infinity, a light whose power is not a float). Each case is a small valid scene with one
-// defect, written to a real file and read with load_scene_file (api/scene_loader.h), for the
+// defect, written to a real file and read with load_scene_file (formats/scene_loader.h), for the
 // course .test format (location "file:line") and mist's JSON format (a JSON pointer, or
 // "file:line:column" for syntax errors); a few cases go through the real `mist render`, which
 // must exit with code 2, print the location and write no image.
@@ -15,9 +15,9 @@
 #include <string>
 #include <vector>
 
-#include "api/diagnostics.h"
-#include "api/scene_loader.h"
-#include "tests/cli/cli_helpers.h"
+#include "formats/diagnostics.h"
+#include "formats/scene_loader.h"
+#include "tests/app/cli_helpers.h"
 
 namespace mist {
 namespace {

@@ -6,11 +6,11 @@
 //    finite (the film must never hold one).
 //  - agreement(): the Z-test of tests/support/image_compare.h on b x b blocks (Šidák over
 //    blocks, channels and `family` renders; pass at >= 99.75 % of blocks) and on the whole
-//    image, plus api/comparison.h's consistency_check() and its biased() flag.
+//    image, plus compare/comparison.h's consistency_check() and its biased() flag.
 #include <cstdint>
 #include <string>
 
-#include "api/comparison.h"
+#include "compare/comparison.h"
 #include "renderer/progressive.h"
 #include "renderer/render_settings.h"
 #include "renderer/scene/scene.h"

@@ -7,8 +7,8 @@
 #include <memory>
 #include <stdexcept>
 
-#include "api/cse168_format.h"
-#include "api/settings.h"
+#include "formats/cse168_format.h"
+#include "formats/settings.h"
 #include "renderer/film/image_io.h"
 #include "renderer/progressive.h"
 

@@ -5,7 +5,7 @@
 
 #include <string>
 
-#include "api/settings.h"
+#include "formats/settings.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/small_scenes.h"
 

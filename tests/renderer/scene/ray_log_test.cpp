@@ -4,9 +4,9 @@
 
 #include <string>
 
-#include "api/settings.h"
+#include "compare/raw_throughput.h"
+#include "formats/settings.h"
 #include "renderer/render.h"
-#include "renderer/scene/raw_throughput.h"
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/render_helpers.h"
 #include "tests/support/small_scenes.h"

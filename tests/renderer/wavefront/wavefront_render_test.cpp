@@ -7,7 +7,7 @@
 #include <string>
 #include <vector>
 
-#include "api/settings.h"
+#include "formats/settings.h"
 #include "renderer/render.h"
 #include "renderer/wavefront/wavefront_render.h"
 #include "tests/support/render_helpers.h"

@@ -1,0 +1,15 @@
+# mist_server: the render server: HTTP server and routes/, request bodies (requests/), jobs by
+# kind with their queue (jobs/), the SQLite job store and data-folder lock (store/), metrics and
+# the scene cache.
+file(GLOB_RECURSE MIST_SERVER_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+# The JSON Schemas are compiled in, so /v1/schema works wherever the binary runs.
+set(MIST_SCHEMA_DIR ${PROJECT_SOURCE_DIR}/formats/schema)
+file(READ ${MIST_SCHEMA_DIR}/scene.schema.json MIST_SCENE_SCHEMA)
+file(READ ${MIST_SCHEMA_DIR}/settings.schema.json MIST_SETTINGS_SCHEMA)
+configure_file(${CMAKE_CURRENT_SOURCE_DIR}/schemas.cpp.in ${PROJECT_BINARY_DIR}/generated/schemas.cpp @ONLY)
+set_property(DIRECTORY APPEND PROPERTY CMAKE_CONFIGURE_DEPENDS
+  ${MIST_SCHEMA_DIR}/scene.schema.json ${MIST_SCHEMA_DIR}/settings.schema.json)
+add_library(mist_server STATIC ${MIST_SERVER_SOURCES} ${PROJECT_BINARY_DIR}/generated/schemas.cpp)
+target_link_libraries(mist_server PUBLIC mist_compare PkgConfig::HTTPLIB PkgConfig::SQLITE3
+                                  spdlog::spdlog)
+target_compile_definitions(mist_server PRIVATE MIST_VERSION="${PROJECT_VERSION}")

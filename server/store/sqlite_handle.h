@@ -1,0 +1,75 @@
+#pragma once
+// RAII for sqlite3 connections and prepared statements, and a checked exec.
+#include <sqlite3.h>
+
+#include <stdexcept>
+#include <string>
+
+#include "server/store/job_store.h"
+
+namespace mist::server {
+
+class SqliteStatement {
+  public:
+    SqliteStatement(sqlite3* db, const char* sql) : m_db(db) {
+        if (sqlite3_prepare_v2(db, sql, -1, &m_stmt, nullptr) != SQLITE_OK)
+            throw std::runtime_error(std::string("sqlite prepare: ") + sqlite3_errmsg(db));
+    }
+    ~SqliteStatement() { sqlite3_finalize(m_stmt); }
+    SqliteStatement(const SqliteStatement&) = delete;
+    SqliteStatement& operator=(const SqliteStatement&) = delete;
+
+    SqliteStatement& bind(int i, int64_t v) { return check(sqlite3_bind_int64(m_stmt, i, v)); }
+    SqliteStatement& bind(int i, double v) { return check(sqlite3_bind_double(m_stmt, i, v)); }
+    SqliteStatement& bind(int i, const std::string& v) {
+        return check(sqlite3_bind_text(m_stmt, i, v.data(), int(v.size()), SQLITE_TRANSIENT));
+    }
+    SqliteStatement& bind_null(int i) { return check(sqlite3_bind_null(m_stmt, i)); }
+
+    /// Steps once: true while rows come, false when done; throws on error.
+    bool step() {
+        const int rc = sqlite3_step(m_stmt);
+        if (rc == SQLITE_ROW) return true;
+        if (rc == SQLITE_DONE) return false;
+        const std::string what = std::string("sqlite step: ") + sqlite3_errmsg(m_db);
+        switch (rc & 0xff) {  // the primary result code
+            case SQLITE_FULL:
+                throw StoreUnavailable(what, true);
+            case SQLITE_READONLY:
+            case SQLITE_IOERR:
+            case SQLITE_CANTOPEN:
+            case SQLITE_BUSY:
+                throw StoreUnavailable(what, false);
+            default:
+                throw std::runtime_error(what);
+        }
+    }
+    int64_t column_int(int i) { return sqlite3_column_int64(m_stmt, i); }
+    double column_double(int i) { return sqlite3_column_double(m_stmt, i); }
+    std::string column_text(int i) {
+        const auto* t = sqlite3_column_text(m_stmt, i);
+        return t ? std::string(reinterpret_cast<const char*>(t),
+                               size_t(sqlite3_column_bytes(m_stmt, i)))
+                 : std::string();
+    }
+
+  private:
+    SqliteStatement& check(int rc) {
+        if (rc != SQLITE_OK)
+            throw std::runtime_error(std::string("sqlite bind: ") + sqlite3_errmsg(m_db));
+        return *this;
+    }
+    sqlite3* m_db;
+    sqlite3_stmt* m_stmt = nullptr;
+};
+
+inline void sqlite_exec(sqlite3* db, const char* sql) {
+    char* err = nullptr;
+    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+        std::string msg = err ? err : "unknown error";
+        sqlite3_free(err);
+        throw std::runtime_error("sqlite: " + msg);
+    }
+}
+
+}  // namespace mist::server
