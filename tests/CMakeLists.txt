@@ -70,8 +70,9 @@ if(TARGET mist_server_tests)
   target_link_libraries(mist_server_tests PRIVATE PkgConfig::HTTPLIB)
 endif()
 
-# The layers' include direction (app -> server -> compare -> formats -> renderer), and the
-# check's own negative control (planted violations in a scratch tree must each be found).
+# Script tests: the layers' include direction (app -> server -> compare -> formats -> renderer)
+# with the check's own negative control (planted violations in a scratch tree must each be
+# found), and the settings documentation against the schema.
 find_package(Python3 COMPONENTS Interpreter)
 if(Python3_Interpreter_FOUND)
   add_test(NAME layering COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layering
@@ -79,6 +80,11 @@ if(Python3_Interpreter_FOUND)
   add_test(NAME layering_self_test
            COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/check-layering --self-test)
   set_tests_properties(layering layering_self_test PROPERTIES LABELS fast)
+  # docs/settings.md's table is generated from formats/schema/settings.schema.json (which
+  # schema_test checks against the code's settings table): the three agree or a test fails.
+  add_test(NAME settings_doc COMMAND ${Python3_EXECUTABLE} ${PROJECT_SOURCE_DIR}/scripts/settings-doc
+                                     --check ${PROJECT_SOURCE_DIR})
+  set_tests_properties(settings_doc PROPERTIES LABELS fast)
 endif()
 
 # bench/cycles: the Blender Cycles exporter, EXR reader and scale check (Python 3 standard
