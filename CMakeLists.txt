@@ -64,14 +64,18 @@ find_package(spdlog REQUIRED)
 
 # ---- renderer: the library that is most of mist. Never sees JSON, HTTP or SQL. ----
 file(GLOB_RECURSE MIST_RENDERER_SOURCES CONFIGURE_DEPENDS ${PROJECT_SOURCE_DIR}/renderer/*.cpp)
-# The wavefront kernel is AVX2 and FMA code: that one file is compiled for them, on x86-64
-# compilers that take the flags; wavefront_render.cpp checks the CPU before it calls it.
+# The wavefront kernel is AVX2 and FMA code: that file, and lane_probes.cpp that calls its lane
+# functions for the tests, are compiled for them, on x86-64 compilers that take the flags;
+# wavefront_render.cpp checks the CPU before it calls the kernel (and the tests before the
+# probes). Without them lane_probes.cpp compiles to stubs that return false.
 include(CheckCXXCompilerFlag)
 check_cxx_compiler_flag("-mavx2 -mfma" MIST_COMPILER_HAS_AVX2)
 set(MIST_WAVEFRONT_KERNEL ${PROJECT_SOURCE_DIR}/renderer/wavefront/wavefront_kernel.cpp)
+set(MIST_WAVEFRONT_PROBES ${PROJECT_SOURCE_DIR}/renderer/wavefront/lane_probes.cpp)
 if(MIST_COMPILER_HAS_AVX2 AND CMAKE_SYSTEM_PROCESSOR MATCHES "x86_64|AMD64|amd64")
   set(MIST_HAS_WAVEFRONT_KERNEL ON)
-  set_source_files_properties(${MIST_WAVEFRONT_KERNEL} PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
+  set_source_files_properties(${MIST_WAVEFRONT_KERNEL} ${MIST_WAVEFRONT_PROBES}
+                              PROPERTIES COMPILE_OPTIONS "-O3;-mavx2;-mfma")
 else()
   set(MIST_HAS_WAVEFRONT_KERNEL OFF)
   list(REMOVE_ITEM MIST_RENDERER_SOURCES ${MIST_WAVEFRONT_KERNEL})

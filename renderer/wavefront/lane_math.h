@@ -7,7 +7,8 @@
 namespace mist_wavefront {
 
 /// sin and cos of 2 pi u for u in [0, 1): quadrant from 4u, odd and even Taylor polynomials on
-/// [0, pi/2) to degree 11 and 10 (error under 4e-7), branch-free.
+/// [0, pi/2) to degree 11 and 10 (truncation under 4.7e-7, cos's at pi/2; with float rounding
+/// under 8e-7, lane_math_test.cpp), branch-free.
 inline void sincos_2pi(vf u, vf& s, vf& c) {
     const vi qi = __builtin_convertvector(u * 4.0f, vi);
     const vf a = (u * 4.0f - __builtin_convertvector(qi, vf)) * (0.5f * kPi);
