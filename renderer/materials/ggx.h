@@ -26,6 +26,7 @@
 #include <cmath>
 
 #include "renderer/materials/bsdf_sample.h"
+#include "renderer/sampling/ggx_terms.h"
 #include "renderer/sampling/warp.h"
 
 namespace mist {
@@ -48,8 +49,7 @@ struct Ggx {
     /// overflows: 2 / (1 + sqrt(1 + alpha^2 (1 - cos^2) / cos^2)).
     float g1(float cos_v) const {
         if (cos_v <= 0) return 0.0f;
-        const float c2 = cos_v * cos_v;
-        return 2.0f * cos_v / (cos_v + std::sqrt(c2 + alpha * alpha * (1.0f - c2)));
+        return smith_g1_term(cos_v, alpha * alpha, [](float x) { return std::sqrt(x); });
     }
 
     Rgb eval(Vec3f wo, Vec3f wi) const {
@@ -60,8 +60,7 @@ struct Ggx {
         if (len > 0) {
             const Vec3f h = sum / len;
             const float wi_h = std::max(0.0f, dot(wi, h));
-            const float m = 1.0f - wi_h, m2 = m * m;
-            const float schlick = m2 * m2 * m;  // (1 - wi.h)^5 without a powf call
+            const float schlick = schlick_weight(wi_h);  // (1 - wi.h)^5
             const Rgb fresnel = ks + (Rgb{1, 1, 1} - ks) * schlick;
             const float spec = g1(wi.z) * g1(wo.z) * ggx_d(h, alpha) / (4.0f * wi.z * wo.z);
             f += fresnel * spec;

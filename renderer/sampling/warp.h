@@ -1,11 +1,12 @@
 #pragma once
 // Warps from the unit square to directions, each beside its pdf (solid-angle measure, local
-// frame with +z the axis). Formulas follow CSE 168 lecture 9 (importance sampling and MIS) and pbrt-v4
-// util/sampling.h.
+// frame with +z the axis). Formulas follow CSE 168 lecture 9 (importance sampling and MIS) and
+// pbrt-v4 util/sampling.h.
 #include <algorithm>
 #include <cmath>
 
 #include "renderer/math/vec.h"
+#include "renderer/sampling/ggx_terms.h"
 
 namespace mist {
 
@@ -57,8 +58,7 @@ inline float ggx_d(Vec3f h, float alpha) {
     if (h.z <= 0) return 0.0f;
     const float a2 = alpha * alpha;
     const float sin2 = h.x * h.x + h.y * h.y;
-    const float k = sin2 + h.z * h.z * a2;
-    return a2 / (kPi * k * k);
+    return ggx_d_term(sin2, h.z, a2);
 }
 
 /// GGX half vector around +z: theta_h = atan(alpha sqrt(xi1) / sqrt(1 - xi1)), phi_h = 2 pi xi2.

@@ -1,9 +1,11 @@
 #pragma once
 // The BSDFs per lane: mist's modified Phong (Lambert is ks = 0; renderer/materials/phong.h,
 // lambert.h) and GGX with a diffuse base (renderer/materials/ggx.h), each eval (f cos) beside its
-// BSDF-sampling pdf, in world space around the shading normal. Lane copies of the scalar
-// formulas (the scalar headers cannot be compiled here: simd_lanes.h); bsdf_lanes_test.cpp
+// BSDF-sampling pdf, in world space around the shading normal. GGX's D, G1 and Fresnel weight
+// are mist's own templates (sampling/ggx_terms.h); the rest are lane copies of the scalar
+// formulas (the scalar headers cannot be compiled here: simd_lanes.h). bsdf_lanes_test.cpp
 // holds each against its scalar twin.
+#include "renderer/sampling/ggx_terms.h"
 #include "renderer/wavefront/kernel_tables.h"
 #include "renderer/wavefront/lane_math.h"
 #include "renderer/wavefront/simd_lanes.h"
@@ -42,16 +44,14 @@ struct BsdfLanes {
     vf wo_x, wo_y, wo_z;
     vf g1_o;  ///< GGX's G1(wo), where any_ggx
 
-    /// Separable Smith masking G1 (ggx.h's g1, with cos^2: tan^2 never overflows).
+    /// Separable Smith masking G1 (ggx.h's g1), 0 where c <= 0.
     __attribute__((always_inline)) vf g1(vf c) const {
-        const vf c2 = c * c;
-        return c > 0 ? 2.0f * c / (c + vsqrt(c2 + alpha2 * (1.0f - c2))) : vf{};
+        return c > 0 ? mist::smith_g1_term(c, alpha2, [](vf x) { return vsqrt(x); }) : vf{};
     }
     /// D of the half vector with sin^2 from its x and y, as mist's ggx_d (warp.h: from the
-    /// cosine, sin^2 near the normal resolves only steps of 1.2e-7).
+    /// cosine, sin^2 near the normal resolves only steps of 1.2e-7), 0 where c <= 0.
     __attribute__((always_inline)) vf ggx_d(vf sin2, vf c) const {
-        const vf k = sin2 + c * c * alpha2;
-        return c > 0 ? alpha2 / (kPi * k * k) : vf{};
+        return c > 0 ? mist::ggx_d_term(sin2, c, alpha2) : vf{};
     }
 
     /// mist's Phong::eval (times cos) and ::pdf for world direction w, cos_i = w . n > 0:
@@ -81,7 +81,7 @@ struct BsdfLanes {
         const vf inv_len = 1.0f / vmax(len, splat(1e-30f));
         const vf hz = sz * inv_len;
         const vf wi_h = vmax(zero, (wi_x * sx + wi_y * sy + cos_i * sz) * inv_len);
-        const vf m = 1.0f - wi_h, m2 = m * m, schlick = m2 * m2 * m;
+        const vf schlick = mist::schlick_weight(wi_h);
         const vf d = ggx_d((sx * sx + sy * sy) * inv_len * inv_len, hz);
         const vf spec = has_h ? g1(cos_i) * g1_o * d / (4.0f * cos_i * wo_z) : zero;
         fr = (kr * kInvPi + (sr + (1.0f - sr) * schlick) * spec) * cos_i;

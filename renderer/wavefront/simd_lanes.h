@@ -2,8 +2,9 @@
 // The wavefront kernel's 8-lane vectors (GCC's vector extensions over AVX2) and the constants it
 // shares with mist's scalar code. Like every *_lanes.h header here, included only by the files
 // compiled with -mavx2 -mfma (wavefront_kernel.cpp, lane_probes.cpp) and including nothing of
-// mist's: an inline function of mist's compiled with AVX2 and FMA could be the copy the linker
-// keeps for the scalar code too (wavefront_kernel.h).
+// mist's but templates that they instantiate for vectors only (sampling/ggx_terms.h): an inline
+// function of mist's compiled with AVX2 and FMA could be the copy the linker keeps for the
+// scalar code too (wavefront_kernel.h).
 #include <immintrin.h>
 
 #include <cstdint>

@@ -1,9 +1,10 @@
 #pragma once
 // Ureña, Fajardo and King's spherical-rectangle sampling (EGSR 2013) for 4 lanes at once, in
 // double as mist's own scalar code does it (renderer/lights/spherical_rectangle.h: the solid
-// angle is a difference of angles that nearly cancel), with its formulas. Included by
-// wavefront_kernel.cpp only: it is compiled for AVX2 and FMA and includes nothing of mist's, so
-// atan, sin and cos are fitted here (GCC has no vector form of std::atan or std::sin to call).
+// angle is a difference of angles that nearly cancel), with its formulas. Included (through
+// quad_light_lanes.h) by wavefront_kernel.cpp only: it is compiled for AVX2 and FMA and includes
+// nothing of mist's, so atan, sin and cos are fitted here (GCC has no vector form of std::atan
+// or std::sin to call).
 // Its floats are within one float step of mist's in every lane tested
 // (wavefront_spherical_test.cpp).
 #include <immintrin.h>

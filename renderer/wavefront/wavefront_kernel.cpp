@@ -1,8 +1,16 @@
 // The wavefront kernel (settings kernel=wavefront): 8 paths in lockstep, shaded all 8 at once with
-// GCC's vector extensions and AVX2 gathers (this file only is compiled with -mavx2 -mfma; written
-// lane by lane instead, GCC vectorised none of it), their rays traced as rtcIntersect8 /
-// rtcOccluded8 packets. A lane whose path ends takes the tile's next sample (path regeneration), so
-// the packets stay full until the tile runs out of samples.
+// GCC's vector extensions and AVX2 gathers (this file and lane_probes.cpp are compiled with
+// -mavx2 -mfma; written lane by lane instead, GCC vectorised none of it), their rays traced as
+// rtcIntersect8 / rtcOccluded8 packets. A lane whose path ends takes the tile's next sample (path
+// regeneration), so the packets stay full until the tile runs out of samples.
+//
+// render_tile is the loop over the stages, each in its header: regeneration and camera rays
+// (path_lanes.h, lane_random.h), closest hits (ray_lanes.h), the hit rebuild and normals
+// (surface_lanes.h), emission found (emission_lanes.h), the BSDFs (bsdf_lanes.h), light sampling
+// (nee_lanes.h, quad_light_lanes.h, kernel_tables.h), the bounce and roulette (bounce_lanes.h),
+// finished samples into the films (film_lanes.h). The stages that compute the shading are
+// always_inline, so the loop's arithmetic is one body after inlining and FMA contraction joins
+// the same operations across stages as it would within one function.
 //
 // It renders what mist's path tracer renders for the scenes it accepts (wavefront_scene.cpp
 // checks them): the same estimator (emission found by a ray, weighted against light sampling

@@ -1,9 +1,10 @@
 #pragma once
-// The interface of the 8-wide wavefront kernel (wavefront_kernel.cpp; settings kernel=wavefront,
-// wavefront_render.h). Plain data only: that file is compiled for AVX2 and FMA and includes
-// nothing of mist's, so that no inline function of mist's, the standard library's or TBB's is
-// ever compiled twice with different instruction sets (the linker would keep one copy for both
-// translation units).
+// The interface of the 8-wide wavefront kernel (wavefront_kernel.cpp and its stage headers,
+// renderer/wavefront/*_lanes.h; settings kernel=wavefront, wavefront_render.h). Plain data only:
+// that file is compiled for AVX2 and FMA and includes nothing of mist's but templates it
+// instantiates for its vectors only (sampling/ggx_terms.h), so that no inline function of
+// mist's, the standard library's or TBB's is ever compiled twice with different instruction sets
+// (the linker would keep one copy for both translation units).
 #include <embree3/rtcore.h>
 
 #include <cstddef>

@@ -1,4 +1,4 @@
-// The wavefront kernel's sampler=sobol numbers (wavefront_kernel.cpp's SampleNumbers, drawn
+// The wavefront kernel's sampler=sobol numbers (lane_random.h's SampleNumbers, drawn
 // through wavefront_sample_numbers exactly as render_tile draws them): for 2^k samples of a
 // pixel, from sample 0 or from a later aligned block (a progressive pass), every 2D draw is a
 // (0, k, 2)-net and every 1D draw has one value per interval of length 2^-k; they depend only
