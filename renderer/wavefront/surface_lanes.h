@@ -14,19 +14,19 @@ namespace mist_wavefront {
 
 /// The lanes' hits. Lanes that are empty or missed hold clamped indices (row 0) and are masked.
 struct SurfaceLanes {
-    vi live;                         ///< the lane holds a path (its ray was traced)
-    vi hit, light_hit, surface_hit;  ///< surface_hit: a mesh or a sphere
-    vi mesh_hit, sphere_hit;
-    vu prim;  ///< Embree's primID (a quad light's: 2 per light)
-    vf u, v;  ///< Embree's barycentrics
+    vi live;  ///< the lane holds a path (its ray was traced)
+    vi hit, light_hit, surface_hit, mesh_hit, sphere_hit;  ///< surface: a mesh or a sphere
+    vu prim;                                               ///< Embree's primID (2 per quad light)
+    vf u, v;                                               ///< Embree's barycentrics
     vu material;
-    vu i0, i1, i2;     ///< a triangle's vertices
-    vf px, py, pz;     ///< the hit point
-    vf ex, ey, ez;     ///< its error bound
-    vf gx, gy, gz;     ///< geometric normal (unit, towards the viewer after
-                       ///< shading_normals)
-    vf nsx, nsy, nsz;  ///< shading normal (shading_normals)
-    vf ox, oy, oz;     ///< origin of the rays that leave (shading_normals)
+    vu i0, i1, i2;  ///< a triangle's vertices
+    vf px, py, pz;  ///< the hit point
+    vf ex, ey, ez;  ///< its error bound
+    /// The geometric normal: Embree's or sphere_hit's, then (shading_normals) unit and towards
+    /// the viewer; the shading normal; the origin of the rays that leave.
+    vf gx, gy, gz;
+    vf nsx, nsy, nsz;
+    vf ox, oy, oz;
 };
 
 /// The hits of the rays of `rh` (traced for the lanes of `valid`, from the rays in `s`): their
