@@ -17,6 +17,7 @@
 #include <algorithm>
 
 #include "renderer/integrators/light_sampling.h"
+#include "renderer/integrators/russian_roulette.h"
 
 namespace mist {
 
@@ -107,7 +108,7 @@ inline RadianceSample path_trace(const IntegratorContext& ctx, const CameraHit& 
         if (dot(wi_world, sp.ng) <= 0) break;  // below the geometric surface: no transmission
         beta *= ds.weight;
         if (s.russian_roulette && depth >= s.rr_depth) {
-            const float survive = std::min(max_component(beta), 1.0f);
+            const float survive = roulette_survival(beta);
             if (!(sampler.next_1d() < survive)) break;
             beta = beta / survive;
         }

@@ -2,7 +2,7 @@
 // The bounce stage: the next direction (uniform hemisphere, cosine, or BSDF sampling: Phong's
 // power-cosine lobe around the mirror direction or GGX's visible normals, Heitz 2018), its
 // weight f cos / pdf, mist's Russian roulette, and the paths moved on. Lane copies of mist's
-// warp.h, phong.h and ggx.h sampling and path_tracer.h's roulette; bounce_lanes_test.cpp holds
+// warp.h, phong.h and ggx.h sampling and russian_roulette.h; bounce_lanes_test.cpp holds
 // them against the scalar code.
 #include "renderer/wavefront/bsdf_lanes.h"
 #include "renderer/wavefront/lane_math.h"
@@ -99,9 +99,10 @@ __attribute__((always_inline)) inline BounceWeight bounce_weight(const BsdfLanes
     return {cos_n, pdf_dir, fr * inv_pdf, fg * inv_pdf, fb * inv_pdf};
 }
 
-/// mist's Russian roulette (path_tracer.h) on the lanes of `played`: the path continues with
-/// probability survive = min(max component of the throughput beta w after the bounce, 1)
-/// where u_rr < survive, and its weight w is divided by survive. Returns the lanes that go on.
+/// mist's Russian roulette (integrators/russian_roulette.h) on the lanes of `played`: the path
+/// continues with probability survive = min(max component of the throughput beta w after the
+/// bounce, 1) where u_rr < survive, and its weight w is divided by survive. Returns the lanes that
+/// go on.
 __attribute__((always_inline)) inline vi russian_roulette(vi played, vf u_rr, vf beta_r, vf beta_g,
                                                           vf beta_b, vf& wr, vf& wg, vf& wb) {
     const vf zero = vf{}, one = splat(1.0f);

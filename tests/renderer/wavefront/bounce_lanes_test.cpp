@@ -2,7 +2,8 @@
 // warps of sampling/warp.h (uniform and cosine hemisphere, power cosine, GGX visible normals)
 // and the materials' sample() (Lambert, Phong, Ggx), with the same random numbers: the same
 // lobe, the same direction, weight and pdf within a stated tolerance, and the same decision
-// whether the path goes on. Then mist's Russian roulette (integrators/path_tracer.h).
+// whether the path goes on. Then mist's Russian roulette (integrators/russian_roulette.h, which
+// path_tracer.h applies).
 //
 // The kernel's cosine warp takes z = sqrt(1 - u1) where mist's takes sqrt(u1): the scalar twin is
 // called with 1 - u1 there (exact in float for the kernel's 24-bit u).
@@ -13,6 +14,7 @@
 #include <cstdio>
 #include <random>
 
+#include "renderer/integrators/russian_roulette.h"
 #include "renderer/materials/ggx.h"
 #include "renderer/materials/lambert.h"
 #include "renderer/materials/phong.h"
@@ -258,12 +260,12 @@ TEST(WavefrontBounceLanes, RussianRouletteIsMists) {
         }
         ASSERT_TRUE(mist_wavefront::roulette_probe(played, u, beta, w, go_on));
         for (int l = 0; l < 8; ++l) {
-            // mist's path_tracer.h: beta *= weight; survive = min(max_component(beta), 1);
-            // the path ends unless u < survive; beta /= survive.
+            // mist's path_tracer.h: beta *= weight; survive = roulette_survival(beta); the
+            // path ends unless u < survive; beta /= survive.
             Rgb b{beta[0][l] * w_in[0][l], beta[1][l] * w_in[1][l], beta[2][l] * w_in[2][l]};
             bool on = true;
             if (played[l]) {
-                const float survive = std::min(max_component(b), 1.0f);
+                const float survive = roulette_survival(b);
                 on = u[l] < survive;
                 b = b / survive;
                 ++decided;

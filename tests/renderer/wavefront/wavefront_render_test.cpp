@@ -55,7 +55,7 @@ TEST(WavefrontRender, RunsWhereItCanAndSaysWhyWhereItCannot) {
     EXPECT_TRUE(aov_stats.wavefront);
     EXPECT_EQ(aov_film.nee(3, 3).count, 2u);
     EXPECT_EQ(aov_film.bsdf(3, 3).count, 2u);
-    // Rendered by the wavefront kernel since session 13 (their images: wavefront_*_image_test).
+    // Rendered by the wavefront kernel (their images: wavefront_*_image_test).
     // small_box's NEE is off: the delta lights are sampled at every vertex.
     const Built delta = small_box("directional 0 1 1 0.3 0.3 0.3\npoint 0 1 1 1 1 1\n");
     EXPECT_EQ(delta.loaded.settings.nee, NeeMode::Off);
