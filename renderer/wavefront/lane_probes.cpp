@@ -10,6 +10,7 @@
 #include "renderer/wavefront/bsdf_lanes.h"
 #include "renderer/wavefront/kernel_tables.h"
 #include "renderer/wavefront/lane_math.h"
+#include "renderer/wavefront/nee_lanes.h"
 #include "renderer/wavefront/simd_lanes.h"
 #endif
 
@@ -125,6 +126,19 @@ bool light_pick_probe(const KernelScene& scene, const float u[8], uint32_t light
     return true;
 }
 
+bool light_sample_probe(const KernelScene& scene, const uint32_t light[8], const float p[3][8],
+                        const float u[2][8], float wi[3][8], float dist[8], float falloff[8],
+                        float pdf[8], int32_t ok[8]) {
+    const Tables t(scene);
+    const vu row = vu(load(reinterpret_cast<const int32_t*>(light)));
+    const LightPointLanes s = sample_light_point(scene, t, row, splat(1.0f), vi{} - 1, load(p[0]),
+                                                 load(p[1]), load(p[2]), load(u[0]), load(u[1]));
+    store(wi[0], s.wx), store(wi[1], s.wy), store(wi[2], s.wz);
+    store(dist, s.dist), store(falloff, s.falloff), store(pdf, s.pdf_quad);
+    store(ok, vi{} - (s.ok != 0));  // 1 or 0
+    return true;
+}
+
 #else
 
 bool lane_math_probe(LaneMathOp, const float*, const float*, float*, float*) {
@@ -147,6 +161,10 @@ bool roulette_probe(const int32_t*, const float*, const float (*)[8], float (*)[
     return false;
 }
 bool light_pick_probe(const KernelScene&, const float*, uint32_t*, float*) {
+    return false;
+}
+bool light_sample_probe(const KernelScene&, const uint32_t*, const float (*)[8], const float (*)[8],
+                        float (*)[8], float*, float*, float*, int32_t*) {
     return false;
 }
 

@@ -55,4 +55,12 @@ bool roulette_probe(const int32_t played[8], const float u_rr[8], const float be
 /// The light NEE picks for u (Tables::pick_light) and its probability (pick_probability).
 bool light_pick_probe(const KernelScene& scene, const float u[8], uint32_t light[8], float pmf[8]);
 
+/// NEE's light sample (sample_light_point, nee_lanes.h) of light row `light` from point p with
+/// numbers u, picked with probability 1, every lane taking light: the unit direction wi towards
+/// the light, the distance, a point light's falloff, a quad light's solid-angle pdf and whether
+/// the sample is usable (ok: 1 or 0).
+bool light_sample_probe(const KernelScene& scene, const uint32_t light[8], const float p[3][8],
+                        const float u[2][8], float wi[3][8], float dist[8], float falloff[8],
+                        float pdf[8], int32_t ok[8]);
+
 }  // namespace mist_wavefront

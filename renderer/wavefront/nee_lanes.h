@@ -18,6 +18,72 @@
 
 namespace mist_wavefront {
 
+/// A point on each lane's light, as mist's Light::sample makes it (quad_light.h, point_light.h,
+/// directional_light.h), and what NEE needs of it.
+struct LightPointLanes {
+    vi is_quad, is_directional;
+    vu qrow;         ///< the quad tables' row (0 for point and directional lights)
+    QuadLanes quad;  ///< the quad light's corner, edges and normal (a point light's position)
+    vf yx, yy, yz;   ///< the point on the light (a point light's position)
+    vf wx, wy, wz;   ///< unit direction from p towards it (a directional light's direction)
+    vf dist;         ///< distance to it (infinity for a directional light)
+    vf falloff;      ///< a point light's attenuation at that distance (1 for a directional one)
+    vf pdf_quad;     ///< a quad light's density in solid angle at p, times pmf
+    vi ok;           ///< the quad light faces p, or the point light's falloff is positive
+};
+
+/// The light sample of each lane's light `lrow` (picked with probability pmf) from p, with
+/// (ul1, ul2) warped by solid angle where mist samples the quad light so (on the lanes of
+/// wants_light). Held against mist's Light::sample by light_sample_lanes_test.cpp.
+__attribute__((always_inline)) inline LightPointLanes sample_light_point(const KernelScene& sc,
+                                                                         const Tables& t, vu lrow,
+                                                                         vf pmf, vi wants_light,
+                                                                         vf px, vf py, vf pz,
+                                                                         vf ul1, vf ul2) {
+    const vf zero = vf{}, one = splat(1.0f);
+    const vu zero_u = vu{};
+    const vi l = vi(lrow);
+    const vi is_quad = l < sc.quad_light_count;
+    const vi is_directional = t.light_directional.as_int(lrow) != 0;
+    const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
+    // The point light's position, the directional light's direction (towards it), or the
+    // quad light's corner, edges and normal.
+    const QuadLanes ql = quad_lanes(t, lrow, qrow);
+    const vf lpx = ql.cx, lpy = ql.cy, lpz = ql.cz, abx = ql.abx, aby = ql.aby, abz = ql.abz;
+    const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny, nlz = ql.nz;
+    // Where mist samples the quad light by solid angle, (ul1, ul2) are warped as mist's.
+    const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
+    vf s1 = ul1, s2 = ul2;
+    const vf omega = any(near) ? spherical_solid_angle(sc, near, ql, px, py, pz, &s1, &s2) : zero;
+    // The light point: the point light itself, or corner + s1 ab + s2 ac.
+    const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
+    const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
+    const vf yz = is_quad ? lpz + abz * s1 + acz * s2 : lpz;
+    const vf lx = is_directional ? lpx : yx - px, ly = is_directional ? lpy : yy - py,
+             lz = is_directional ? lpz : yz - pz;
+    const vf dist2 = lx * lx + ly * ly + lz * lz;
+    const vf inv_dist = 1.0f / vmax(vsqrt(dist2), splat(1e-30f));
+    const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
+    // A directional light is infinitely far, with no falloff (mist's DirectionalLight).
+    const vf dist = is_directional ? splat(kInfinity) : vsqrt(dist2);
+    const vf cos_l = -(wx * nlx + wy * nly + wz * nlz);  // at a quad light
+    const vf falloff = is_directional
+                           ? one
+                           : t.light_attenuation[0](lrow) + t.light_attenuation[1](lrow) * dist +
+                                 t.light_attenuation[2](lrow) * dist2;
+    const vf area = t.quad_area(qrow);
+    // Light sample density in solid angle, light choice included (1 for a point light:
+    // its contribution is intensity / falloff, divided by the pmf).
+    const vf pdf_quad = omega > 0 ? pmf / vmax(omega, splat(1e-30f))
+                                  : pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
+    const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
+    LightPointLanes r;
+    r.is_quad = is_quad, r.is_directional = is_directional, r.qrow = qrow, r.quad = ql;
+    r.yx = yx, r.yy = yy, r.yz = yz, r.wx = wx, r.wy = wy, r.wz = wz;
+    r.dist = dist, r.falloff = falloff, r.pdf_quad = pdf_quad, r.ok = ok;
+    return r;
+}
+
 /// Light sampling at the hits `h` (BSDFs `b`; `reflects`: what may take light) of paths at
 /// `depth` with throughput beta, with the random numbers of dimensions from `dim` on: the lit
 /// contributions are added to the lanes' radiance in `s` (and its NEE AOV with `aovs`).
@@ -26,7 +92,6 @@ __attribute__((always_inline)) inline void sample_lights(
     const BsdfLanes& b, vi reflects, vi depth, vf beta_r, vf beta_g, vf beta_b, bool aovs, Lanes& s,
     RTCIntersectContext& context, RayRecord* record, TileResult& out) {
     const vf zero = vf{}, one = splat(1.0f);
-    const vu zero_u = vu{};
     const vf px = h.px, py = h.py, pz = h.pz, gx = h.gx, gy = h.gy, gz = h.gz;
     const vf nsx = h.nsx, nsy = h.nsy, nsz = h.nsz, ox = h.ox, oy = h.oy, oz = h.oz;
     const uint32_t light_dims = sc.light_count > 1 ? 3u : 2u;
@@ -65,45 +130,16 @@ __attribute__((always_inline)) inline void sample_lights(
             ul2 = vmin(vmax((cell[1] + ul2) / side, splat(cell[4])), splat(cell[5]));
         }
         const vu lrow = sc.nee_off ? vu{} + sc.delta_lights[k] : t.pick_light(sc, u_light);
-        const vi l = vi(lrow);
         const vf pmf = sc.nee_off ? one : t.pick_probability(sc, lrow);
-        const vi is_quad = l < sc.quad_light_count;
-        const vi is_directional = t.light_directional.as_int(lrow) != 0;
-        const vu qrow = is_quad ? lrow : zero_u;  // quad tables: clamped for point lights
-        // The point light's position, the directional light's direction (towards it), or the
-        // quad light's corner, edges and normal.
-        const QuadLanes ql = quad_lanes(t, lrow, qrow);
-        const vf lpx = ql.cx, lpy = ql.cy, lpz = ql.cz, abx = ql.abx, aby = ql.aby, abz = ql.abz;
-        const vf acx = ql.acx, acy = ql.acy, acz = ql.acz, nlx = ql.nx, nly = ql.ny, nlz = ql.nz;
-        // Where mist samples the quad light by solid angle, (ul1, ul2) are warped as mist's.
         const vi wants_light = reflects & (depth < sc.max_bounces);
-        const vi near = solid_angle_lanes(t, wants_light & is_quad, qrow, px, py, pz);
-        vf s1 = ul1, s2 = ul2;
-        const vf omega =
-            any(near) ? spherical_solid_angle(sc, near, ql, px, py, pz, &s1, &s2) : zero;
-        // The light point: the point light itself, or corner + s1 ab + s2 ac.
-        const vf yx = is_quad ? lpx + abx * s1 + acx * s2 : lpx;
-        const vf yy = is_quad ? lpy + aby * s1 + acy * s2 : lpy;
-        const vf yz = is_quad ? lpz + abz * s1 + acz * s2 : lpz;
-        const vf lx = is_directional ? lpx : yx - px, ly = is_directional ? lpy : yy - py,
-                 lz = is_directional ? lpz : yz - pz;
-        const vf dist2 = lx * lx + ly * ly + lz * lz;
-        const vf inv_dist = 1.0f / vmax(vsqrt(dist2), splat(1e-30f));
-        const vf wx = lx * inv_dist, wy = ly * inv_dist, wz = lz * inv_dist;
-        // A directional light is infinitely far, with no falloff (mist's DirectionalLight).
-        const vf dist = is_directional ? splat(kInfinity) : vsqrt(dist2);
-        const vf cos_s = wx * nsx + wy * nsy + wz * nsz;     // at the surface
-        const vf cos_l = -(wx * nlx + wy * nly + wz * nlz);  // at a quad light
-        const vf falloff = is_directional ? one
-                                          : t.light_attenuation[0](lrow) +
-                                                t.light_attenuation[1](lrow) * dist +
-                                                t.light_attenuation[2](lrow) * dist2;
-        const vf area = t.quad_area(qrow);
-        // Light sample density in solid angle, light choice included (1 for a point light:
-        // its contribution is intensity / falloff, divided by the pmf).
-        const vf pdf_quad = omega > 0 ? pmf / vmax(omega, splat(1e-30f))
-                                      : pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
-        const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
+        const LightPointLanes lp =
+            sample_light_point(sc, t, lrow, pmf, wants_light, px, py, pz, ul1, ul2);
+        const vi is_quad = lp.is_quad, ok = lp.ok;
+        const vu qrow = lp.qrow;
+        const vf nlx = lp.quad.nx, nly = lp.quad.ny, nlz = lp.quad.nz;
+        const vf yx = lp.yx, yy = lp.yy, yz = lp.yz, wx = lp.wx, wy = lp.wy, wz = lp.wz;
+        const vf dist = lp.dist, falloff = lp.falloff, pdf_quad = lp.pdf_quad;
+        const vf cos_s = wx * nsx + wy * nsy + wz * nsz;  // at the surface
         // mist's light_sample_contribution: the light above the geometric surface too.
         vi lit = wants_light & (cos_s > 0) & ((wx * gx + wy * gy + wz * gz) > 0) & (dist > 0) & ok;
         vf fr, fg, fb, pdf_brdf;
