@@ -21,7 +21,7 @@ namespace mist_wavefront {
 /// A point on each lane's light, as mist's Light::sample makes it (quad_light.h, point_light.h,
 /// directional_light.h), and what NEE needs of it.
 struct LightPointLanes {
-    vi is_quad, is_directional;
+    vi is_quad;
     vu qrow;         ///< the quad tables' row (0 for point and directional lights)
     QuadLanes quad;  ///< the quad light's corner, edges and normal (a point light's position)
     vf yx, yy, yz;   ///< the point on the light (a point light's position)
@@ -78,7 +78,7 @@ __attribute__((always_inline)) inline LightPointLanes sample_light_point(const K
                                   : pmf * dist2 / (vmax(cos_l, splat(1e-30f)) * area);
     const vi ok = is_quad ? (cos_l > 0) : (falloff > 0);
     LightPointLanes r;
-    r.is_quad = is_quad, r.is_directional = is_directional, r.qrow = qrow, r.quad = ql;
+    r.is_quad = is_quad, r.qrow = qrow, r.quad = ql;
     r.yx = yx, r.yy = yy, r.yz = yz, r.wx = wx, r.wy = wy, r.wz = wz;
     r.dist = dist, r.falloff = falloff, r.pdf_quad = pdf_quad, r.ok = ok;
     return r;

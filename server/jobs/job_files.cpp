@@ -20,6 +20,9 @@ std::string body_hash_hex(const std::string& text) {
     return buf;
 }
 
+namespace {
+
+/// Flushes a file's (or a folder's) data to the disk; throws with errno's reason on failure.
 void fsync_path(const std::filesystem::path& path) {
     const int fd = ::open(path.c_str(), O_RDONLY | O_CLOEXEC);
     if (fd < 0 || ::fsync(fd) != 0) {
@@ -29,6 +32,8 @@ void fsync_path(const std::filesystem::path& path) {
     }
     ::close(fd);
 }
+
+}  // namespace
 
 void write_image_atomically(const std::filesystem::path& path, const Film& film, float gamma) {
     const std::filesystem::path tmp = path.parent_path() / (".tmp-" + path.filename().string());

@@ -11,9 +11,6 @@ namespace mist::server {
 /// 64-bit FNV-1a of a request body (SceneCache::content_hash), as 16 hex digits.
 std::string body_hash_hex(const std::string& text);
 
-/// Flushes a file's (or a folder's) data to the disk; throws with errno's reason on failure.
-void fsync_path(const std::filesystem::path& path);
-
 /// Writes through a temporary name, flushes it, renames, and flushes the folder, so that a
 /// reader never sees a half-written file and a crash or power loss after the job says
 /// succeeded never leaves an empty or torn one. A failed write leaves no temporary behind.

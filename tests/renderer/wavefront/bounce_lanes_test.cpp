@@ -27,6 +27,7 @@ namespace {
 
 using mist_wavefront::BsdfProbe;
 using test::lane;
+using test::random_u;
 using test::rel_error;
 using test::set_lane;
 
@@ -34,11 +35,6 @@ constexpr int kRounds = 4000;  // 32,000 lanes per case
 
 enum class Family { Lambert, Phong, Ggx };
 enum class Sampling { Hemisphere, Cosine, Bsdf };
-
-/// The kernel's random numbers: multiples of 2^-24 in [0, 1).
-float random_u(std::mt19937& rng) {
-    return float(rng() >> 8) * (1.0f / 16777216.0f);
-}
 
 struct Result {
     Vec3f wi;

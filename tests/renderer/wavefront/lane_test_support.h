@@ -1,14 +1,16 @@
 #pragma once
 // Shared by the tests that hold the wavefront kernel's lane functions against their scalar
-// twins (lane_probes.h): the skip where this build or CPU has no kernel, float distances, and
-// random shading points.
+// twins (lane_probes.h): the skip where this build or CPU has no kernel, float distances, the
+// kernel's random numbers, exact float text, and random shading points.
 #include <gtest/gtest.h>
 
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <cstdio>
 #include <cstring>
 #include <random>
+#include <string>
 
 #include "renderer/math/frame.h"
 #include "renderer/math/vec.h"
@@ -34,6 +36,18 @@ inline int64_t ulps_apart(float a, float b) {
     const int64_t la = ia < 0 ? int64_t(INT32_MIN) - ia : ia;
     const int64_t lb = ib < 0 ? int64_t(INT32_MIN) - ib : ib;
     return la > lb ? la - lb : lb - la;
+}
+
+/// The kernel's random numbers: multiples of 2^-24 in [0, 1).
+inline float random_u(std::mt19937& rng) {
+    return float(rng() >> 8) * (1.0f / 16777216.0f);
+}
+
+/// A float as text that reads back as the same float (for scenes written as .test text).
+inline std::string exact(float x) {
+    char text[32];
+    std::snprintf(text, sizeof text, "%.9g", double(x));
+    return text;
 }
 
 /// |a - b| / max(|b|, floor): relative error, absolute below `floor`.

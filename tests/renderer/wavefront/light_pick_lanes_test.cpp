@@ -59,7 +59,7 @@ void compare(int count, const std::string& selection) {
     for (int r = 0; r < 20000; ++r) {
         float u[8], pmf[8];
         uint32_t light[8];
-        for (int l = 0; l < 8; ++l) u[l] = float(rng() >> 8) * (1.0f / 16777216.0f);
+        for (int l = 0; l < 8; ++l) u[l] = test::random_u(rng);
         if (r == 0) u[0] = 0.0f, u[1] = 1.0f - 1.0f / 16777216.0f;  // both ends of [0, 1)
         ASSERT_TRUE(mist_wavefront::light_pick_probe(tables.kernel(), u, light, pmf));
         for (int l = 0; l < 8; ++l) {

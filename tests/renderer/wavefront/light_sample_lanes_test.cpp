@@ -28,11 +28,8 @@ float max_abs(Vec3f v) {
     return std::max({std::abs(v.x), std::abs(v.y), std::abs(v.z)});
 }
 
-std::string exact(float x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", double(x));
-    return text;
-}
+using test::exact;
+
 std::string exact(Vec3f v) {
     return exact(v.x) + " " + exact(v.y) + " " + exact(v.z);
 }

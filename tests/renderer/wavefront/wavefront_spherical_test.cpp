@@ -14,25 +14,13 @@
 
 #include "renderer/lights/spherical_rectangle.h"
 #include "renderer/wavefront/wavefront_render.h"
+#include "tests/renderer/wavefront/lane_test_support.h"
 #include "tests/support/render_helpers.h"
 
 namespace mist {
 namespace {
 
-/// Units in the last place between two floats (0: equal).
-int ulps_apart(float a, float b) {
-    int n = 0;
-    for (float x = std::min(a, b); x < std::max(a, b) && n < 1000; ++n)
-        x = std::nextafter(x, std::max(a, b));
-    return n;
-}
-
-/// A float as text that reads back as the same float.
-std::string exact(float x) {
-    char text[32];
-    std::snprintf(text, sizeof text, "%.9g", double(x));
-    return text;
-}
+using test::exact;
 
 /// Rectangular quad lights from 0.01 to 20 units wide, turned every way: edges ab and ac are
 /// orthogonal (mist samples only rectangles by solid angle).
@@ -55,7 +43,7 @@ std::string lights_scene(std::mt19937& rng, int count) {
 }
 
 struct Worst {
-    int omega_ulps = 0;
+    int64_t omega_ulps = 0;
     float uv = 0;
     int compared = 0, sampled = 0;
 };
@@ -93,7 +81,7 @@ Worst compare(const Scene& scene, const RenderSettings& s, QuadLightSampling mod
                 continue;
             }
             ++w.sampled;
-            w.omega_ulps = std::max(w.omega_ulps, ulps_apart(omega[l], r.solid_angle));
+            w.omega_ulps = std::max(w.omega_ulps, test::ulps_apart(omega[l], r.solid_angle));
             const Vec2f ref = sample_spherical_rectangle(r, u_in[l]);
             const float e = std::max(std::abs(u[l].x - ref.x), std::abs(u[l].y - ref.y));
             w.uv = std::max(w.uv, e);
@@ -122,9 +110,9 @@ TEST(WavefrontSpherical, SolidAngleAndSamplesAreMistsToFloatPrecision) {
         EXPECT_LE(w.uv, 1.2e-7f);
         // Enough lanes on the solid-angle path to say so (measured: 25859 and 10089 of 32000).
         EXPECT_GT(w.sampled, 1000);
-        std::printf("mode %s: %d lanes, %d sampled by solid angle; worst %d ulp, uv %.3g\n",
+        std::printf("mode %s: %d lanes, %d sampled by solid angle; worst %lld ulp, uv %.3g\n",
                     mode == QuadLightSampling::Auto ? "auto" : "solid_angle", w.compared, w.sampled,
-                    w.omega_ulps, double(w.uv));
+                    (long long)w.omega_ulps, double(w.uv));
     }
 }
 
