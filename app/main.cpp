@@ -12,6 +12,7 @@ int main(int argc, char** argv) {
     mist::cli::add_convert_command(app, exit_code);
     mist::cli::add_validate_command(app, exit_code);
     mist::cli::add_serve_command(app, exit_code);
+    mist::cli::add_worker_command(app, exit_code);
     mist::cli::add_compare_command(app, exit_code);
     mist::cli::add_bench_command(app, exit_code);
     try {

@@ -167,6 +167,7 @@ HttpServer::HttpServer(const ServerConfig& config, JobService& jobs, Metrics& me
     register_job_routes(*this);
     register_comparison_routes(*this);
     register_health_routes(*this);
+    register_worker_routes(*this);
 }
 
 int HttpServer::bind() {

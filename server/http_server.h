@@ -47,6 +47,7 @@ void register_comparison_routes(HttpServer& server);
 /// http_server.cpp); `kind` is kKindRender or kKindComparison.
 void cancel_job(HttpServer& server, int64_t id, httplib::Response& res, const char* kind);
 void register_health_routes(HttpServer& server);
+void register_worker_routes(HttpServer& server);
 
 /// The JSON Schemas of formats/schema/, compiled in (generated at build time).
 extern const char* const kSceneSchemaJson;

@@ -53,7 +53,7 @@ void Histogram::write(std::string& out, const std::string& name, const std::stri
     out += name + "_count " + std::to_string(m_count) + "\n";
 }
 
-std::string Metrics::render(size_t queue_depth, size_t running_jobs, size_t sse_streams) const {
+std::string Metrics::render(const Gauges& g) const {
     std::string out;
     header(out, "mist_build_info", "gauge", "Build information.");
     out += "mist_build_info{version=\"" MIST_VERSION "\"} 1\n";
@@ -64,11 +64,32 @@ std::string Metrics::render(size_t queue_depth, size_t running_jobs, size_t sse_
         sample(out, std::string("mist_jobs_finished_total{status=\"") + to_string(s) + "\"}",
                jobs_finished[size_t(s)].load());
     header(out, "mist_queue_depth", "gauge", "Jobs waiting for a worker.");
-    sample(out, "mist_queue_depth", queue_depth);
+    sample(out, "mist_queue_depth", g.queue_depth);
     header(out, "mist_running_jobs", "gauge", "Jobs being rendered.");
-    sample(out, "mist_running_jobs", running_jobs);
+    sample(out, "mist_running_jobs", g.running_jobs);
     header(out, "mist_event_streams", "gauge", "Open Server-Sent Events streams.");
-    sample(out, "mist_event_streams", sse_streams);
+    sample(out, "mist_event_streams", g.sse_streams);
+    header(out, "mist_workers_alive", "gauge",
+           "Workers (in-process and mist worker) seen within their lease time.");
+    sample(out, "mist_workers_alive", g.workers_alive);
+    header(out, "mist_units", "gauge", "Work units of unfinished jobs, by state.");
+    sample(out, "mist_units{state=\"queued\"}", g.units_queued);
+    sample(out, "mist_units{state=\"leased\"}", g.units_leased);
+    sample(out, "mist_units{state=\"done\"}", g.units_done);
+    header(out, "mist_units_claimed_total", "counter", "Work units claimed by this process's workers.");
+    sample(out, "mist_units_claimed_total", units_claimed.load());
+    header(out, "mist_unit_lease_expirations_total", "counter",
+           "Claims that took a unit whose lease had expired (its worker was lost).");
+    sample(out, "mist_unit_lease_expirations_total", unit_lease_expirations.load());
+    header(out, "mist_unit_leases_lost_total", "counter",
+           "Heartbeats that found their unit's lease taken by another attempt.");
+    sample(out, "mist_unit_leases_lost_total", unit_leases_lost.load());
+    header(out, "mist_unit_commits_refused_total", "counter",
+           "Unit commits refused because the lease was no longer theirs (fencing).");
+    sample(out, "mist_unit_commits_refused_total", unit_commits_refused.load());
+    unit_render_seconds.write(out, "mist_unit_render_seconds", "Render time of one work unit.");
+    unit_commit_seconds.write(out, "mist_unit_commit_seconds",
+                              "Time to commit one unit's film to the store.");
     queue_wait_seconds.write(out, "mist_job_queue_wait_seconds",
                              "Time from submission to the start of rendering.");
     job_duration_seconds.write(out, "mist_job_duration_seconds",

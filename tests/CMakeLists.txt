@@ -7,7 +7,8 @@ include(GoogleTest)
 #   *_image_test.cpp  whole renders against references   (label image)
 #   tests/app/*       the real mist binary               (label cli)
 #   tests/server/*    the real mist serve over HTTP      (label server), except
-#   tests/server/requests/*, unit tests of the request bodies, grouped by suffix as above
+#   tests/server/requests/* and tests/server/units/*, unit tests of the request bodies, the
+#   work units and the store, grouped by suffix as above
 #   tests/stress/*    numerical stress and bad input     (label stress)
 file(GLOB_RECURSE MIST_ALL_TESTS CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*_test.cpp)
 file(GLOB_RECURSE MIST_SUPPORT_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/support/*.cpp)
@@ -24,7 +25,7 @@ set(MIST_STRESS_TESTS "")
 foreach(f ${MIST_ALL_TESTS})
   if(f MATCHES "/tests/app/")
     list(APPEND MIST_CLI_TESTS ${f})
-  elseif(f MATCHES "/tests/server/" AND NOT f MATCHES "/tests/server/requests/")
+  elseif(f MATCHES "/tests/server/" AND NOT f MATCHES "/tests/server/(requests|units)/")
     list(APPEND MIST_SERVER_TESTS ${f})
   elseif(f MATCHES "/tests/stress/")
     list(APPEND MIST_STRESS_TESTS ${f})

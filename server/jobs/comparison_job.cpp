@@ -67,7 +67,9 @@ JobService::Submitted JobService::submit_comparison(const nlohmann::json& body,
     job.body_hash = body_hash_hex("comparison:" + body_text);
     job.created_at = unix_now();
     for (const int64_t u : comparison_stage_units(req)) job.spp_total += u;
-    const Submitted sub = enqueue(std::move(job));
+    // One unit, run where the server's data folder is (the reference image and the stage
+    // checkpoints live there).
+    const Submitted sub = enqueue(std::move(job), {nlohmann::json{{"comparison", true}}});
     if (!sub.existed)
         spdlog::info("job {}: comparison queued (priority {}, {}x{}, {} strategies)", sub.job.id,
                      sub.job.priority, req.desc.camera.width, req.desc.camera.height,
@@ -75,14 +77,25 @@ JobService::Submitted JobService::submit_comparison(const nlohmann::json& body,
     return sub;
 }
 
-void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob>& live) {
+ComparisonUnitResult JobService::run_comparison_unit(const ClaimedUnit& claimed,
+                                                     RenderControl& control) {
     // Stage checkpoints: an interrupted comparison goes on from its completed passes. A job that
     // ends in any other way (done, canceled, failed) will not go on: its checkpoints go with it.
+    const JobRecord& job = claimed.job;
     const std::filesystem::path dir = job_dir(job.id);
     const std::filesystem::path checkpoint_dir = dir / "checkpoints";
     const auto drop_checkpoints = [&] {
         std::error_code ec;
         std::filesystem::remove_all(checkpoint_dir, ec);
+    };
+    ComparisonUnitResult out;
+    const auto failed = [&](const std::string& code, const std::string& message) {
+        drop_checkpoints();
+        out.kind = ComparisonUnitResult::Kind::Failed;
+        out.code = code;
+        out.message = message;
+        out.permanent = true;
+        return out;
     };
     try {
         SceneJsonOptions options;
@@ -106,6 +119,8 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
         const auto started = std::chrono::steady_clock::now();
         const double limit_s = m_config.job_time_limit_seconds;
         bool timed_out = false;
+        int64_t progress = 0;
+        auto last_progress = started;
         const ComparisonResult result = run_comparison(
             creq,
             [&](const ComparisonProgress& p) {
@@ -114,50 +129,66 @@ void JobService::run_comparison_job(JobRecord job, const std::shared_ptr<LiveJob
                 const bool ms = timed && !(ref_stage && p.stage == 0);
                 const int64_t in_stage = ms ? int64_t(p.seconds * 1000) : int64_t(p.spp_done);
                 if (p.stage < int(units.size())) done += std::min(in_stage, units[size_t(p.stage)]);
-                live->spp_done = done;
+                const auto now = std::chrono::steady_clock::now();
+                if (done != progress && now - last_progress > std::chrono::milliseconds(200)) {
+                    // A comparison is one unit: its progress is recorded as it goes.
+                    progress = done;
+                    last_progress = now;
+                    std::lock_guard lock(m_state_mutex);
+                    if (std::optional<JobRecord> j = m_store->get(job.id);
+                        j && j->status == JobStatus::Running) {
+                        j->spp_done = done;
+                        m_store->update(*j);
+                    }
+                }
                 const double elapsed =
-                    std::chrono::duration<double>(std::chrono::steady_clock::now() - started)
-                        .count();
+                    std::chrono::duration<double>(now - started).count();
                 if (limit_s > 0 && elapsed > limit_s && !timed_out) {
                     timed_out = true;
-                    live->control.cancel = true;
+                    control.cancel = true;
                 }
             },
-            &live->control);
+            &control);
         m_metrics.samples += result.samples_rendered;
         m_metrics.rays += result.rays_rendered;
         if (result.resumed_stages > 0)
             spdlog::info("job {}: comparison resumed {} stage(s) from checkpoints", job.id,
                          result.resumed_stages);
-        job.spp_done = live->spp_done;
-        if (live->user_canceled) {
-            drop_checkpoints();
-            return finish(job, JobStatus::Canceled, "canceled", "canceled while running");
-        }
-        if (timed_out) {
-            drop_checkpoints();
-            return finish(job, JobStatus::Failed, "time_limit",
+        if (timed_out)
+            return failed("time_limit",
                           "the job time limit is " + std::to_string(int(limit_s)) + " s");
-        }
-        if (result.canceled) {  // server shutdown: checkpointed; it goes on after the restart
-            job.status = JobStatus::Queued;
-            m_store->update(job);
-            spdlog::info("job {}: comparison interrupted by shutdown; checkpointed, stays queued",
-                         job.id);
-            return;
+        if (result.canceled) {
+            // A shutdown: checkpointed, it goes on after the restart. A cancel: the job is
+            // finished already and the checkpoints go when its folder does.
+            if (m_stopping)
+                spdlog::info("job {}: comparison interrupted by shutdown; checkpointed", job.id);
+            else
+                drop_checkpoints();
+            out.kind = ComparisonUnitResult::Kind::Released;
+            return out;
         }
         write_comparison_outputs(dir, result);
         drop_checkpoints();
-        job.stats = comparison_report_json(result);
-        job.spp_done = job.spp_total;
-        finish(job, JobStatus::Succeeded, "", "");
+        out.output.unit = claimed.lease.unit;
+        out.output.stats = comparison_report_json(result);
+        out.output.seconds =
+            std::chrono::duration<double>(std::chrono::steady_clock::now() - started).count();
+        return out;
     } catch (const InputError& e) {
-        drop_checkpoints();
-        finish(job, JobStatus::Failed, "invalid_request", e.what());
+        return failed("invalid_request", e.what());
     } catch (const std::exception& e) {
-        drop_checkpoints();
-        finish(job, JobStatus::Failed, "internal_error", e.what());
+        return failed("internal_error", e.what());
     }
+}
+
+void JobService::assemble_comparison(JobRecord& job, const UnitCounts& counts) {
+    if (counts.total == 0 || counts.done < counts.total) return;
+    std::optional<UnitOutput> out = m_store->unit_output(job.id, 0);
+    if (!out) return;
+    job.stats = out->stats;
+    job.spp_done = job.spp_total;
+    job.units_done = counts.done;
+    finish(job, JobStatus::Succeeded, "", "");
 }
 
 }  // namespace mist::server

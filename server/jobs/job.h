@@ -6,6 +6,7 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
+#include <vector>
 
 namespace mist::server {
 
@@ -32,9 +33,13 @@ struct JobRecord {
     double created_at = 0;  ///< Unix seconds
     double started_at = 0;
     double finished_at = 0;
-    int attempts = 0;      ///< times a worker started it
+    int attempts = 0;      ///< times it started (a restart or a lost coordinator starts it again)
     int64_t spp_done = 0;  ///< comparisons: progress units (see comparison_progress_total)
     int64_t spp_total = 0;
+    int64_t units_done = 0;  ///< work units (server/units/work_units.h) committed
+    int64_t units_total = 0;
+    std::string build;     ///< the worker build that renders it; empty until a unit is claimed
+    std::vector<std::string> workers;  ///< who rendered its units (JobService::get fills it)
     nlohmann::json stats;  ///< null until finished
     std::string error_code;
     std::string error_message;

@@ -1,6 +1,7 @@
 #include "server/jobs/job_service.h"
 
 #include <spdlog/spdlog.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <thread>
@@ -9,6 +10,15 @@ namespace mist::server {
 namespace {
 
 constexpr int kFinishAttempts = 4;  // 0.2 + 0.8 + 3.2 s of waits between them
+// In-process workers hold leases too, so that a unit is handled the same way wherever it
+// runs; only a crash of the whole process loses them, and the restart gives them back.
+constexpr double kInProcessLeaseSeconds = 30;
+constexpr double kCoordinatePeriodSeconds = 0.1;
+
+std::string host_name() {
+    char buf[256] = {};
+    return gethostname(buf, sizeof buf - 1) == 0 ? std::string(buf) : std::string("localhost");
+}
 
 }  // namespace
 
@@ -18,10 +28,15 @@ double unix_now() {
 }
 
 JobService::JobService(const ServerConfig& config, Metrics& metrics)
-    : m_config(config), m_metrics(metrics), m_queue(config.max_queue) {
+    : m_config(config), m_metrics(metrics) {
     std::filesystem::create_directories(m_config.data_dir / "jobs");
-    m_lock = std::make_unique<DataFolderLock>(m_config.data_dir);  // before the store's recovery
-    m_store = open_sqlite_job_store((m_config.data_dir / "jobs.sqlite").string());
+    if (m_config.store_uri.empty()) {
+        m_lock = std::make_unique<DataFolderLock>(m_config.data_dir);  // before the recovery
+        m_store = open_sqlite_job_store((m_config.data_dir / "jobs.sqlite").string());
+    } else {
+        m_store = open_pg_job_store(m_config.store_uri);
+        m_coordinator_lock = std::make_unique<CoordinatorLock>(m_config.store_uri);
+    }
 }
 
 JobService::~JobService() {
@@ -29,36 +44,95 @@ JobService::~JobService() {
 }
 
 void JobService::start() {
-    // Recovery: a job that was running when the server died runs again, from its last
-    // checkpoint (at most ~10 s of passes old) if it has one; queued jobs keep their place.
-    for (JobRecord& job : m_store->unfinished()) {
-        if (job.status == JobStatus::Running) {
-            job.status = JobStatus::Queued;
-            m_store->update(job);
-            spdlog::info("job {}: was running at shutdown; queued again", job.id);
+    // Recovery (embedded store): a job that was running when the server died runs again from
+    // its committed units (the store gave back the leases it held); queued jobs keep their
+    // place. A farm's jobs stay as they are: their units' leases belong to live workers, and
+    // the ones that died are found by their expired leases.
+    if (m_config.store_uri.empty()) {
+        for (JobRecord& job : m_store->unfinished()) {
+            if (job.status == JobStatus::Running) {
+                job.status = JobStatus::Queued;
+                m_store->update(job);
+                spdlog::info("job {}: was running at shutdown; queued again", job.id);
+            }
         }
-        m_queue.push_unbounded(job.id, job.priority);
     }
-    const int n = std::max(1, m_config.workers);
-    for (int i = 0; i < n; ++i) m_workers.emplace_back([this] { worker_loop(); });
+    UnitWorker::Hooks hooks;
+    hooks.on_start = [this](int64_t job, RenderControl* control) {
+        std::lock_guard lock(m_controls_mutex);
+        m_controls.emplace(job, control);
+        if (m_stopping) control->cancel = true;
+    };
+    hooks.on_end = [this](int64_t job, RenderControl* control) {
+        std::lock_guard lock(m_controls_mutex);
+        for (auto [it, end] = m_controls.equal_range(job); it != end; ++it)
+            if (it->second == control) {
+                m_controls.erase(it);
+                break;
+            }
+    };
+    // The worker that commits a unit merges it before it claims the next, so that a job
+    // finishes before a worker of this process starts the next one.
+    hooks.on_commit = [this](int64_t job) {
+        if (!m_coordinator_lock || m_coordinator_lock->held()) coordinate(job);
+    };
+    hooks.run_comparison = [this](const ClaimedUnit& c, RenderControl& control) {
+        return run_comparison_unit(c, control);
+    };
+    const int n = m_config.store_uri.empty() ? std::max(1, m_config.workers) : m_config.workers;
+    const std::string host = host_name();
+    for (int i = 0; i < n; ++i) {
+        UnitWorkerConfig wc;
+        wc.info.name = "serve@" + host + ":" + std::to_string(::getpid()) + "/" + std::to_string(i);
+        wc.info.host = host;
+        wc.info.threads = m_config.render_threads;
+        wc.info.version = MIST_VERSION;
+        wc.info.build = worker_build(MIST_VERSION);
+        wc.info.comparisons = true;
+        wc.lease_seconds = kInProcessLeaseSeconds;
+        wc.max_attempts = m_config.max_attempts;
+        wc.render_threads = m_config.render_threads;
+        wc.scenes_dir = m_config.scenes_dir;
+        wc.job_time_limit_seconds = m_config.job_time_limit_seconds;
+        m_unit_workers.push_back(
+            std::make_unique<UnitWorker>(*m_store, wc, m_scene_cache, &m_metrics, hooks));
+    }
+    for (auto& w : m_unit_workers)
+        m_workers.emplace_back([this, worker = w.get()] {
+            m_workers_running++;
+            worker->run(m_stopping, [this](double seconds) {
+                std::unique_lock lock(m_wake_mutex);
+                m_wake.wait_for(lock, std::chrono::duration<double>(seconds));
+            });
+            m_workers_running--;
+        });
+    m_coordinator = std::thread([this] { coordinate_loop(); });
 }
 
 void JobService::stop() {
     if (m_stopping.exchange(true)) return;
-    m_queue.close();
     {
-        std::lock_guard lock(m_state_mutex);
-        for (auto& [id, live] : m_live) live->control.cancel = true;
+        std::lock_guard lock(m_controls_mutex);
+        for (auto& [job, control] : m_controls) control->cancel = true;
     }
+    wake_workers();
     for (std::thread& t : m_workers)
         if (t.joinable()) t.join();
     m_workers.clear();
+    if (m_coordinator.joinable()) m_coordinator.join();
 }
 
-JobService::Submitted JobService::enqueue(JobRecord job) {
+void JobService::wake_workers() {
+    {
+        std::lock_guard lock(m_wake_mutex);
+    }
+    m_wake.notify_all();
+}
+
+JobService::Submitted JobService::enqueue(JobRecord job, const std::vector<nlohmann::json>& units) {
     const std::string& idempotency_key = job.idempotency_key;
     std::lock_guard lock(m_state_mutex);
-    if (m_queue.size() >= m_queue.capacity()) {
+    if (m_store->count_jobs(JobStatus::Queued) >= int64_t(m_config.max_queue)) {
         // A replay of an accepted job is still answered, even with a full queue.
         if (!idempotency_key.empty()) {
             if (std::optional<JobRecord> j = m_store->find_by_idempotency_key(idempotency_key)) {
@@ -69,36 +143,52 @@ JobService::Submitted JobService::enqueue(JobRecord job) {
         throw QueueFull();
     }
     bool existed = false;
-    JobRecord stored = m_store->insert(job, existed);  // durable before we answer
+    JobRecord stored = m_store->insert(job, units, existed);  // durable before we answer
     if (existed) {
         if (stored.body_hash != job.body_hash) throw IdempotencyConflict();
         return {stored, true};
     }
-    m_queue.push_unbounded(stored.id, stored.priority);
     m_metrics.jobs_submitted++;
+    wake_workers();
     return {stored, false};
 }
 
 std::optional<JobRecord> JobService::get(int64_t id) {
-    // The store read and the live lookup under one lock: read apart, a job finishing in
-    // between paired its stale `running` record (spp_done 0, as stored at its start) with no
-    // live progress, and an SSE stream under ThreadSanitizer saw progress go from 127 back to
-    // 0. A worker drops its live entry only under this lock, after storing the final state.
-    std::lock_guard lock(m_state_mutex);
     std::optional<JobRecord> job = m_store->get(id);
-    if (!job) return job;
-    if (const auto it = m_live.find(id); it != m_live.end() && job->status == JobStatus::Running)
-        job->spp_done = it->second->spp_done.load();
+    if (job) job->workers = m_store->job_workers(id);
     return job;
 }
 
+size_t JobService::queue_depth() {
+    return size_t(m_store->count_jobs(JobStatus::Queued));
+}
+
 size_t JobService::running_jobs() {
-    std::lock_guard lock(m_state_mutex);
-    return m_live.size();
+    return size_t(m_store->count_jobs(JobStatus::Running));
+}
+
+Metrics::Gauges JobService::gauges(size_t sse_streams) {
+    Metrics::Gauges g;
+    g.sse_streams = sse_streams;
+    g.queue_depth = queue_depth();
+    g.running_jobs = running_jobs();
+    const UnitCounts u = m_store->unit_totals();
+    g.units_queued = size_t(u.queued), g.units_leased = size_t(u.leased);
+    g.units_done = size_t(u.done);
+    const double now = unix_now();
+    for (const WorkerRecord& w : m_store->workers())
+        if (now - w.last_seen < kInProcessLeaseSeconds) ++g.workers_alive;
+    return g;
 }
 
 bool JobService::ready() {
-    return !m_stopping && m_workers_running.load() > 0 && m_store->writable();
+    const bool workers = m_config.workers == 0 || m_workers_running.load() > 0;
+    return !m_stopping && workers && m_store->writable();
+}
+
+std::string JobService::role() {
+    if (!m_coordinator_lock) return "embedded";
+    return m_coordinator_lock->held() ? "coordinator" : "standby";
 }
 
 std::filesystem::path JobService::job_dir(int64_t id) const {
@@ -113,21 +203,17 @@ JobService::Outcome JobService::cancel(int64_t id, JobRecord& after) {
         after = *job;
         return Outcome::Conflict;
     }
-    if (job->status == JobStatus::Queued) {
-        // Still under the lock: a worker that already popped this id must read "canceled".
-        m_queue.remove(id);
-        finish(*job, JobStatus::Canceled, "canceled", "canceled while queued");
-        after = *job;
-        return Outcome::Ok;
+    const bool running = job->status == JobStatus::Running;
+    finish(*job, JobStatus::Canceled, "canceled",
+           running ? "canceled while running" : "canceled while queued");
+    {
+        // Units of this process stop at their next tile; other workers' at their next
+        // heartbeat, which finds the job canceled.
+        std::lock_guard controls(m_controls_mutex);
+        for (auto [it, end] = m_controls.equal_range(id); it != end; ++it)
+            it->second->cancel = true;
     }
-    if (const auto it = m_live.find(id); it != m_live.end()) {
-        it->second->user_canceled = true;
-        it->second->control.cancel = true;
-    }
-    // A running render stops at its next tile; wait briefly so the answer shows the result.
-    m_state_changed.wait_for(lock, std::chrono::seconds(2), [&] { return !m_live.count(id); });
-    lock.unlock();
-    after = get(id).value_or(*job);
+    after = *job;
     return Outcome::Ok;
 }
 
@@ -149,13 +235,14 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
     job.finished_at = unix_now();
     job.error_code = code;
     job.error_message = message;
+    m_assemblies.erase(job.id);
     // Counters first: a client that sees the final status then reads /metrics finds it counted.
     m_metrics.jobs_finished[size_t(status)]++;
     if (job.started_at > 0)
         m_metrics.job_duration_seconds.observe(job.finished_at - job.started_at);
     // A store that cannot write now (a full disk being cleared, a busy lock) gets a few tries;
-    // if it still fails the job stays `running` in the store, and recovery at the next start
-    // runs it again: not lost, but not final until then.
+    // if it still fails the job stays unfinished in the store, and the coordinator (or the
+    // recovery at the next start) comes back to it: not lost, but not final until then.
     for (int attempt = 1;; ++attempt) {
         try {
             m_store->update(job);
@@ -163,8 +250,8 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
         } catch (const std::exception& e) {
             if (attempt == kFinishAttempts) {
                 spdlog::error(
-                    "job {}: finished {} but the store cannot record it: {}; it runs "
-                    "again after a restart",
+                    "job {}: finished {} but the store cannot record it: {}; it is "
+                    "finished again later",
                     job.id, to_string(status), e.what());
                 return;
             }
@@ -173,50 +260,50 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
             std::this_thread::sleep_for(std::chrono::milliseconds(50 << (2 * attempt)));
         }
     }
+    try {
+        m_store->remove_units(job.id);
+    } catch (const std::exception& e) {
+        spdlog::warn("job {}: cannot remove its units yet: {}", job.id, e.what());
+    }
     if (status == JobStatus::Succeeded)
         spdlog::info("job {}: succeeded ({} spp)", job.id, job.spp_done);
     else
         spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
 }
 
-void JobService::worker_loop() {
-    m_workers_running++;
-    while (std::optional<int64_t> id = m_queue.pop()) {
-        std::shared_ptr<LiveJob> live;
-        JobRecord job;
-        try {
-            std::lock_guard lock(m_state_mutex);
-            std::optional<JobRecord> rec = m_store->get(*id);
-            if (!rec || rec->status != JobStatus::Queued || m_stopping) continue;
-            job = *rec;
-            job.status = JobStatus::Running;
-            job.started_at = unix_now();
-            job.attempts++;
-            job.spp_done = 0;
-            m_store->update(job);
-            live = std::make_shared<LiveJob>();
-            m_live[job.id] = live;
-        } catch (const std::exception& e) {
-            spdlog::error("job {}: cannot start: {}", *id, e.what());
-            continue;
-        }
-        spdlog::info("job {}: running (attempt {})", job.id, job.attempts);
-        m_metrics.queue_wait_seconds.observe(job.started_at - job.created_at);
-        try {
-            if (job.kind == kKindComparison)
-                run_comparison_job(job, live);
-            else
-                run_job(job, live);
-        } catch (const std::exception& e) {
-            spdlog::error("job {}: {}", job.id, e.what());
-        }
-        {
-            std::lock_guard lock(m_state_mutex);
-            m_live.erase(job.id);
-        }
-        m_state_changed.notify_all();
+void JobService::coordinate(int64_t id) {
+    std::lock_guard lock(m_state_mutex);
+    std::optional<JobRecord> job = m_store->get(id);
+    if (!job || job->status != JobStatus::Running) {
+        m_assemblies.erase(id);
+        return;
     }
-    m_workers_running--;
+    const UnitCounts counts = m_store->unit_counts(id);
+    if (counts.failed > 0) {
+        const UnitFailure f = m_store->unit_failure(id).value_or(
+            UnitFailure{0, "internal_error", "a unit failed"});
+        return finish(*job, JobStatus::Failed, f.code, f.message);
+    }
+    if (job->kind == kKindComparison)
+        assemble_comparison(*job, counts);
+    else
+        assemble_render(*job, counts);
+}
+
+void JobService::coordinate_loop() {
+    while (!m_stopping) {
+        try {
+            // On a farm one serve coordinates; the others are standbys until its lock is free.
+            if (!m_coordinator_lock || m_coordinator_lock->try_hold())
+                for (const JobRecord& job : m_store->unfinished())
+                    if (job.status == JobStatus::Running) coordinate(job.id);
+        } catch (const std::exception& e) {
+            spdlog::warn("coordinator: {}", e.what());
+        }
+        std::unique_lock lock(m_wake_mutex);
+        m_wake.wait_for(lock, std::chrono::duration<double>(kCoordinatePeriodSeconds),
+                        [&] { return m_stopping.load(); });
+    }
 }
 
 }  // namespace mist::server

@@ -11,12 +11,12 @@ void register_health_routes(HttpServer& s) {
     });
     http.Get("/readyz", [&s](const httplib::Request&, httplib::Response& res) {
         const bool ready = !s.shutting_down() && s.jobs().ready();
-        send_json(res, ready ? 200 : 503, {{"status", ready ? "ready" : "not ready"}});
+        send_json(res, ready ? 200 : 503,
+                  {{"status", ready ? "ready" : "not ready"}, {"role", s.jobs().role()}});
     });
     http.Get("/metrics", [&s](const httplib::Request&, httplib::Response& res) {
         res.status = 200;
-        res.set_content(s.metrics().render(s.jobs().queue_depth(), s.jobs().running_jobs(),
-                                           size_t(s.event_streams().load())),
+        res.set_content(s.metrics().render(s.jobs().gauges(size_t(s.event_streams().load()))),
                         "text/plain; version=0.0.4; charset=utf-8");
     });
     http.Get("/v1/schema", [](const httplib::Request&, httplib::Response& res) {

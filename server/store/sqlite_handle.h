@@ -25,6 +25,14 @@ class SqliteStatement {
         return check(sqlite3_bind_text(m_stmt, i, v.data(), int(v.size()), SQLITE_TRANSIENT));
     }
     SqliteStatement& bind_null(int i) { return check(sqlite3_bind_null(m_stmt, i)); }
+    SqliteStatement& bind_blob(int i, const std::string& v) {
+        return check(sqlite3_bind_blob(m_stmt, i, v.data(), int(v.size()), SQLITE_TRANSIENT));
+    }
+    /// For running the statement again with new bindings.
+    void reset() {
+        sqlite3_reset(m_stmt);
+        sqlite3_clear_bindings(m_stmt);
+    }
 
     /// Steps once: true while rows come, false when done; throws on error.
     bool step() {
@@ -46,7 +54,12 @@ class SqliteStatement {
     }
     int64_t column_int(int i) { return sqlite3_column_int64(m_stmt, i); }
     double column_double(int i) { return sqlite3_column_double(m_stmt, i); }
+    /// Text or blob bytes (a blob is read without conversion).
     std::string column_text(int i) {
+        if (sqlite3_column_type(m_stmt, i) == SQLITE_BLOB) {
+            const auto* b = static_cast<const char*>(sqlite3_column_blob(m_stmt, i));
+            return b ? std::string(b, size_t(sqlite3_column_bytes(m_stmt, i))) : std::string();
+        }
         const auto* t = sqlite3_column_text(m_stmt, i);
         return t ? std::string(reinterpret_cast<const char*>(t),
                                size_t(sqlite3_column_bytes(m_stmt, i)))
