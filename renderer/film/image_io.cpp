@@ -48,14 +48,15 @@ void write_exr(const std::filesystem::path& path, const Film& film) {
     for (int y = 0; y < film.height(); ++y) {
         for (int x = 0; x < film.width(); ++x) {
             float* px = &data[(size_t(y) * film.width() + x) * nc];
-            const PixelStats& p = film.pixel(x, y);
+            const int fx = film.x0() + x, fy = film.y0() + y;
+            const PixelStats& p = film.pixel(fx, fy);
             const Rgb var = p.variance_of_mean();
             for (int c = 0; c < 3; ++c) px[c] = p.mean[c], px[3 + c] = var[c];
             px[6] = float(p.count);
             if (film.has_technique_aovs()) {
                 for (int c = 0; c < 3; ++c) {
-                    px[7 + c] = film.nee(x, y).mean[c];
-                    px[10 + c] = film.bsdf(x, y).mean[c];
+                    px[7 + c] = film.nee(fx, fy).mean[c];
+                    px[10 + c] = film.bsdf(fx, fy).mean[c];
                 }
             }
         }
@@ -70,7 +71,7 @@ void write_png(const std::filesystem::path& path, const Film& film, float gamma)
         for (int x = 0; x < film.width(); ++x)
             for (int c = 0; c < 3; ++c)
                 data[(size_t(y) * film.width() + x) * 3 + c] =
-                    to_8bit(film.pixel(x, y).mean[c], gamma);
+                    to_8bit(film.pixel(film.x0() + x, film.y0() + y).mean[c], gamma);
     write_pixels(path, spec, data.data());
 }
 

@@ -14,8 +14,8 @@
 
 namespace mist {
 
-/// Writes `film` to `path`; throws std::runtime_error naming the path on failure or on an
-/// unsupported extension.
+/// Writes `film` to `path` (a window film as an image of the window's size); throws
+/// std::runtime_error naming the path on failure or on an unsupported extension.
 void write_image(const std::filesystem::path& path, const Film& film, float gamma);
 
 /// 8-bit tone mapping of one channel value, the course's: truncate(255 * clamp(v^(1/g), 0, 1)).
