@@ -9,9 +9,10 @@ size_t update_active_pixels(const Film& film, float target_error, std::vector<ui
     active.assign(size_t(w) * size_t(h), 1);
     if (!(target_error > 0)) return active.size();
     std::vector<float> error(active.size(), 0.0f);
+    // x and y count from the window's origin, as `active` does.
     for (int y = 0; y < h; ++y) {
         for (int x = 0; x < w; ++x) {
-            const PixelStats& p = film.pixel(x, y);
+            const PixelStats& p = film.pixel(film.x0() + x, film.y0() + y);
             float e = 1e30f;  // too few samples: "infinitely" uncertain
             if (p.count >= kAdaptiveMinSpp) {
                 const Rgb v = p.variance_of_mean();

@@ -24,8 +24,12 @@ namespace mist {
 inline constexpr uint32_t kAdaptiveMinSpp = 16;
 inline constexpr double kAdaptiveEps = 1e-2;
 
-/// Sets active[y * width + x] to 1 for pixels that need more samples and 0 for the others;
-/// returns the number of active pixels. Every pixel is active below kAdaptiveMinSpp samples.
+/// Sets active[(y - y0) * width + (x - x0)] (the film's window, row-major from its origin) to
+/// 1 for pixels that need more samples and 0 for the others; returns the number of active
+/// pixels. Every pixel is active below kAdaptiveMinSpp samples. The 3x3 neighbourhood is
+/// clamped to the film's window: a window's decisions see only its own pixels, so a pixel at a
+/// window's edge may stop at another pass than it would in a render of the whole image (the
+/// decisions stay deterministic per window).
 size_t update_active_pixels(const Film& film, float target_error, std::vector<uint8_t>& active);
 
 }  // namespace mist

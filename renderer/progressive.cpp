@@ -21,7 +21,7 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
         budget.spp > 0 ? budget.spp : (timed ? std::numeric_limits<uint32_t>::max() : 1u);
     RenderResult result;
     result.spp_done = budget.first_spp;
-    const size_t pixels = size_t(film.width()) * size_t(film.height());
+    const size_t pixels = film.window().pixel_count();
     const bool adaptive = settings.target_error > 0;
     std::vector<uint8_t> active;
     result.active_pixels = pixels;
@@ -55,7 +55,7 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
         }
         Film* target_film = &film;
         if (budget.whole_passes) {
-            scratch = Film(film.width(), film.height(), film.has_technique_aovs());
+            scratch = Film(film.window(), film.has_technique_aovs());
             target_film = &scratch;
         }
         const PassStats pass = render_pass(scene, settings, *target_film, result.spp_done, n,
@@ -65,7 +65,7 @@ RenderResult render_progressive(const Scene& scene, const RenderSettings& settin
             result.stats.canceled = true;
             break;
         }
-        result.stats.add(pass, film.width());
+        result.stats.add(pass, scene.camera.width);
         if (pass.canceled) break;
         if (budget.whole_passes) film.merge(scratch);
         result.spp_done += n;

@@ -37,6 +37,7 @@ struct RenderResult {
 /// Called after every pass with the samples per pixel done so far.
 using PassCallback = std::function<void(uint32_t spp_done, const RenderResult& so_far)>;
 
+/// Renders the film's window (the whole image, or one window of it: see render_pass).
 RenderResult render_progressive(const Scene& scene, const RenderSettings& settings, Film& film,
                                 const RenderBudget& budget, RenderControl* control = nullptr,
                                 const PassCallback& on_pass = {});

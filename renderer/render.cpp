@@ -2,6 +2,8 @@
 
 #include <cmath>
 #include <optional>
+#include <stdexcept>
+#include <string>
 
 #include "renderer/integrators/analytic_direct.h"
 #include "renderer/integrators/direct.h"
@@ -37,13 +39,17 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
     TraceCounters counters;
     counters.log = log;
     const IntegratorContext ctx{scene, settings, counters};
-    const int x1 = std::min(x0 + kTileSize, film.width()),
-              y1 = std::min(y0 + kTileSize, film.height());
+    const PixelRect window = film.window();
+    const int x1 = std::min(x0 + kTileSize, window.x1), y1 = std::min(y0 + kTileSize, window.y1);
+    const int image_width = scene.camera.width;
     const bool aovs = film.has_technique_aovs();
     for (int y = y0; y < y1; ++y) {
         for (int x = x0; x < x1; ++x) {
-            const uint64_t pixel_index = uint64_t(y) * uint64_t(film.width()) + uint64_t(x);
-            if (active && !active[pixel_index]) continue;
+            // The random numbers follow the image pixel; the active mask, the film's window.
+            const uint64_t pixel_index = uint64_t(y) * uint64_t(image_width) + uint64_t(x);
+            if (active &&
+                !active[size_t(y - window.y0) * size_t(window.width()) + size_t(x - window.x0)])
+                continue;
             PixelStats pass_pixel, pass_nee, pass_bsdf;
             const uint32_t end = first_sample + sample_count;
             // The pixel's camera rays, up to one packet at a time, traced together; each
@@ -67,8 +73,7 @@ PassStats render_tile(const Scene& scene, const RenderSettings& settings, Film& 
                     ++stats.samples;
                     if (!classify_sample(r.L, stats.invalid)) {
                         const InvalidSampleRecord rec{x, y, s0 + uint32_t(k)};
-                        if (rec.before(stats.first_invalid, film.width()))
-                            stats.first_invalid = rec;
+                        if (rec.before(stats.first_invalid, image_width)) stats.first_invalid = rec;
                         continue;
                     }
                     pass_pixel.add(r.L);
@@ -93,7 +98,7 @@ template <RadianceSample (*Li)(const IntegratorContext&, const CameraHit&, Sampl
 PassStats render_tiles(const Scene& scene, const RenderSettings& settings, Film& film,
                        uint32_t first_sample, uint32_t sample_count, RenderControl* control,
                        const uint8_t* active, PassRayLogs* logs) {
-    return for_each_tile(film.width(), film.height(), control, logs,
+    return for_each_tile(film.window(), scene.camera.width, control, logs,
                          [&](int x0, int y0, RayLog* log) {
                              return render_tile<Li>(scene, settings, film, x0, y0, first_sample,
                                                     sample_count, active, log);
@@ -180,6 +185,15 @@ PassStats run_pass(const TileArgs& a) {
 PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
                       uint32_t first_sample, uint32_t sample_count, RenderControl* control,
                       const std::vector<uint8_t>* active_pixels) {
+    const PixelRect image{0, 0, scene.camera.width, scene.camera.height};
+    if (!image.contains(film.window()) || film.window().empty())
+        throw std::invalid_argument("render_pass: the film's window does not lie inside the " +
+                                    std::to_string(image.x1) + " x " + std::to_string(image.y1) +
+                                    " image");
+    if (active_pixels && active_pixels->size() != film.window().pixel_count())
+        throw std::invalid_argument("render_pass: " + std::to_string(active_pixels->size()) +
+                                    " active flags for a window of " +
+                                    std::to_string(film.window().pixel_count()) + " pixels");
     const uint8_t* active = active_pixels ? active_pixels->data() : nullptr;
     return run_pass({scene, settings, film, first_sample, sample_count, control, active, nullptr});
 }

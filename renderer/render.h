@@ -57,8 +57,16 @@ inline constexpr int kTileSize = 16;
 /// Renders one pass into `film` using the calling thread's TBB arena (wrap the call in a
 /// tbb::task_arena to limit threads). On cancellation the film holds a partial pass; the
 /// returned stats say so.
-/// `active` (width * height, row-major), when given, limits the pass to the pixels set to 1
-/// (adaptive sampling); the others get no samples.
+/// The pass covers the film's window, which must lie inside the camera's image, in kTileSize
+/// tiles anchored at the window's origin. A pixel's samples depend on its image coordinates,
+/// never on the window: the scalar kernels give every window the full render's pixels bit
+/// for bit. So does the wavefront kernel when the window's tiles are the image's (its origin a
+/// multiple of kTileSize, its far edges too or the image's own), as a render farm's work units
+/// are; on other tiles its lanes may finish a pixel's samples in another order, and their sums
+/// may round differently.
+/// `active` (the window's width * height, row-major from its origin), when given, limits the
+/// pass to the pixels set to 1 (adaptive sampling); the others get no samples.
+/// Throws std::invalid_argument when the window or `active` does not fit.
 PassStats render_pass(const Scene& scene, const RenderSettings& settings, Film& film,
                       uint32_t first_sample, uint32_t sample_count,
                       RenderControl* control = nullptr,

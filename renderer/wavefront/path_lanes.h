@@ -32,8 +32,7 @@ struct Lanes {
 /// skipping pixels that are not active: counters, not divisions.
 class SampleCursor {
   public:
-    SampleCursor(const TileRequest& r, int image_width)
-        : m_r(r), m_width(image_width), m_x(r.x0), m_y(r.y0) {
+    explicit SampleCursor(const TileRequest& r) : m_r(r), m_x(r.x0), m_y(r.y0) {
         m_done = r.sample_count == 0 || r.x1 <= r.x0 || r.y1 <= r.y0;
         skip_inactive();
     }
@@ -57,12 +56,13 @@ class SampleCursor {
         m_done = ++m_y >= m_r.y1;
     }
     void skip_inactive() {
-        while (!m_done && m_r.active && !m_r.active[size_t(m_y) * size_t(m_width) + size_t(m_x)])
+        while (!m_done && m_r.active &&
+               !m_r.active[size_t(m_y - m_r.active_y0) * size_t(m_r.active_width) +
+                           size_t(m_x - m_r.active_x0)])
             next_pixel();
     }
 
     const TileRequest& m_r;
-    int m_width;
     int m_x, m_y, m_slot = 0;
     uint32_t m_index = 0;
     bool m_done = false;

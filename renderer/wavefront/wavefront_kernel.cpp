@@ -49,7 +49,7 @@ TileResult render_tile(const KernelScene& sc, const TileRequest& request, const 
     const bool aovs = films.nee != nullptr;
     Lanes s{};  // empty lanes are read (and masked) too
     for (int k = 0; k < kLanes; ++k) s.pixel[k] = -1;
-    SampleCursor cursor(request, sc.width);
+    SampleCursor cursor(request);
 
     alignas(32) RTCRayHit8 rh;
     alignas(32) int valid[kLanes], kind[kLanes];

@@ -158,11 +158,14 @@ struct RayRecord {
 };
 
 /// One tile's share of a pass: samples [first_sample, first_sample + sample_count) of the
-/// pixels of [x0, x1) x [y0, y1) that `active` (the whole image, row-major; null: all) sets.
+/// pixels of [x0, x1) x [y0, y1) (image coordinates) that `active` sets. `active` (null: all)
+/// covers the film's window, row-major, `active_width` wide from image pixel
+/// (active_x0, active_y0).
 struct TileRequest {
     int x0 = 0, y0 = 0, x1 = 0, y1 = 0;
     uint32_t first_sample = 0, sample_count = 0;
     const uint8_t* active = nullptr;
+    int active_x0 = 0, active_y0 = 0, active_width = 0;
 };
 
 struct TileResult {

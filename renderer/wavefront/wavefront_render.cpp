@@ -12,7 +12,8 @@ namespace {
 namespace wf = mist_wavefront;
 
 #ifdef MIST_HAS_WAVEFRONT_KERNEL
-/// A tile's kernel results as the tile loop's PassStats.
+/// A tile's kernel results as the tile loop's PassStats (`width`: the image's, by which the
+/// kernel numbers pixels).
 PassStats pass_stats(const wf::TileResult& r, int width) {
     PassStats out;
     out.samples = r.samples;
@@ -79,49 +80,50 @@ PassStats render_pass_wavefront(const Scene& scene, const RenderSettings& settin
     tables.kernel().single_rays = options.single_rays;
     const wf::KernelScene& k = tables.kernel();
     const bool aovs = film.has_technique_aovs();
-    total =
-        for_each_tile(film.width(), film.height(), control, logs, [&](int x0, int y0, RayLog* log) {
-            wf::TileRequest req;
-            req.x0 = x0, req.y0 = y0;
-            req.x1 = std::min(x0 + kTileSize, film.width());
-            req.y1 = std::min(y0 + kTileSize, film.height());
-            req.first_sample = first_sample, req.sample_count = sample_count;
-            req.active = active;
-            // The rays of a recorded tile (mist bench's replay only: no buffer otherwise).
-            std::vector<RTCRay> buffer;
-            std::vector<uint8_t> kinds;
-            wf::RayRecord record;
-            if (log) {
-                const size_t cap = record_capacity(k, req);
-                buffer.resize(cap), kinds.resize(cap);
-                record = {buffer.data(), kinds.data(), cap, 0};
-            }
-            wf::PixelAccumulator tile_film[kTileSize * kTileSize] = {};
-            // The technique AOVs' tiles, where the film keeps them (heap: rarely asked for).
-            std::vector<wf::PixelAccumulator> tile_nee, tile_bsdf;
-            wf::TileFilms films{tile_film, nullptr, nullptr};
-            if (aovs) {
-                tile_nee.assign(kTileSize * kTileSize, {}), tile_bsdf.assign(tile_nee.size(), {});
-                films.nee = tile_nee.data(), films.bsdf = tile_bsdf.data();
-            }
-            const wf::TileResult res = wf::render_tile(k, req, films, log ? &record : nullptr);
-            const int tile_w = req.x1 - req.x0;
-            for (int y = req.y0; y < req.y1; ++y)
-                for (int x = req.x0; x < req.x1; ++x) {
-                    const size_t i = size_t((y - req.y0) * tile_w + (x - req.x0));
-                    film.pixel(x, y).merge(pixel_stats(tile_film[i]));
-                    if (aovs) {
-                        film.nee(x, y).merge(pixel_stats(tile_nee[i]));
-                        film.bsdf(x, y).merge(pixel_stats(tile_bsdf[i]));
-                    }
+    const PixelRect window = film.window();
+    total = for_each_tile(window, k.width, control, logs, [&](int x0, int y0, RayLog* log) {
+        wf::TileRequest req;
+        req.x0 = x0, req.y0 = y0;
+        req.x1 = std::min(x0 + kTileSize, window.x1);
+        req.y1 = std::min(y0 + kTileSize, window.y1);
+        req.first_sample = first_sample, req.sample_count = sample_count;
+        req.active = active;
+        req.active_x0 = window.x0, req.active_y0 = window.y0;
+        req.active_width = window.width();
+        // The rays of a recorded tile (mist bench's replay only: no buffer otherwise).
+        std::vector<RTCRay> buffer;
+        std::vector<uint8_t> kinds;
+        wf::RayRecord record;
+        if (log) {
+            const size_t cap = record_capacity(k, req);
+            buffer.resize(cap), kinds.resize(cap);
+            record = {buffer.data(), kinds.data(), cap, 0};
+        }
+        wf::PixelAccumulator tile_film[kTileSize * kTileSize] = {};
+        // The technique AOVs' tiles, where the film keeps them (heap: rarely asked for).
+        std::vector<wf::PixelAccumulator> tile_nee, tile_bsdf;
+        wf::TileFilms films{tile_film, nullptr, nullptr};
+        if (aovs) {
+            tile_nee.assign(kTileSize * kTileSize, {}), tile_bsdf.assign(tile_nee.size(), {});
+            films.nee = tile_nee.data(), films.bsdf = tile_bsdf.data();
+        }
+        const wf::TileResult res = wf::render_tile(k, req, films, log ? &record : nullptr);
+        const int tile_w = req.x1 - req.x0;
+        for (int y = req.y0; y < req.y1; ++y)
+            for (int x = req.x0; x < req.x1; ++x) {
+                const size_t i = size_t((y - req.y0) * tile_w + (x - req.x0));
+                film.pixel(x, y).merge(pixel_stats(tile_film[i]));
+                if (aovs) {
+                    film.nee(x, y).merge(pixel_stats(tile_nee[i]));
+                    film.bsdf(x, y).merge(pixel_stats(tile_bsdf[i]));
                 }
-            for (size_t i = 0; log && i < record.size; ++i)
-                log->add(buffer[i], kinds[i] == wf::kRecordedShadow ? LoggedRayKind::Occlusion
-                                    : kinds[i] == wf::kRecordedCamera
-                                        ? LoggedRayKind::ClosestCoherent
-                                        : LoggedRayKind::Closest);
-            return pass_stats(res, film.width());
-        });
+            }
+        for (size_t i = 0; log && i < record.size; ++i)
+            log->add(buffer[i], kinds[i] == wf::kRecordedShadow   ? LoggedRayKind::Occlusion
+                                : kinds[i] == wf::kRecordedCamera ? LoggedRayKind::ClosestCoherent
+                                                                  : LoggedRayKind::Closest);
+        return pass_stats(res, k.width);
+    });
 #else
     (void)scene, (void)settings, (void)film, (void)first_sample, (void)sample_count, (void)control,
         (void)active, (void)logs, (void)options;
