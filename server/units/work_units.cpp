@@ -10,12 +10,18 @@ std::vector<WorkUnit> plan_units(int width, int height, uint32_t spp, bool adapt
     if (width <= 0 || height <= 0 || spp == 0) throw std::invalid_argument("plan_units: empty");
     const int tile = std::max(16, sizing.tile / 16 * 16);
     const int64_t tile_pixels = int64_t(std::min(tile, width)) * int64_t(std::min(tile, height));
+    const int64_t tiles = int64_t((width + tile - 1) / tile) * int64_t((height + tile - 1) / tile);
     // Every range but the last has the same length, so a pixel's ranges are the same for every
     // tile and the merge order per pixel is sample order.
     uint32_t range = spp;
     if (!adaptive) {
         const int64_t per_tile = std::max<int64_t>(1, sizing.target_samples / tile_pixels);
-        range = uint32_t(std::clamp<int64_t>(per_tile, 1, spp));
+        int64_t ranges = (int64_t(spp) + per_tile - 1) / per_tile;
+        // A job of few tiles still comes in min_units pieces: progress and previews while it
+        // renders, and work for more than one worker.
+        ranges = std::max(ranges, (int64_t(sizing.min_units) + tiles - 1) / tiles);
+        ranges = std::clamp<int64_t>(ranges, 1, spp);
+        range = uint32_t((int64_t(spp) + ranges - 1) / ranges);
     }
     std::vector<WorkUnit> units;
     for (uint32_t s0 = 0; s0 < spp; s0 += range) {

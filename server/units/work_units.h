@@ -31,6 +31,7 @@ struct WorkUnit {
 struct UnitSizing {
     int tile = 64;
     int64_t target_samples = int64_t(1) << 22;
+    int min_units = 8;  ///< a small job's samples are split until it has this many units
 };
 
 /// Splits a width x height image at `spp` samples per pixel into units. Adaptive sampling

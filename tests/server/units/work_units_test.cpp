@@ -51,6 +51,11 @@ TEST(WorkUnits, SizesFollowTheTargetAndAdaptiveKeepsWholeRanges) {
     const std::vector<WorkUnit> a = plan_units(128, 128, 64, true, sizing);
     ASSERT_EQ(a.size(), 4u) << "adaptive: one unit per tile";
     EXPECT_EQ(a[0].end_sample, 64u);
+    // One tile whose samples would fit one unit still comes in min_units ranges.
+    const std::vector<WorkUnit> small = plan_units(32, 32, 1000, false, {});
+    EXPECT_EQ(small.size(), 8u);
+    EXPECT_EQ(small[0].end_sample, 125u);
+    EXPECT_EQ(plan_units(32, 32, 3, false, {}).size(), 3u) << "never below 1 spp a unit";
 }
 
 TEST(WorkUnits, JsonRoundTripAndBadSpecsAreRefused) {
