@@ -76,7 +76,8 @@ std::string Metrics::render(const Gauges& g) const {
     sample(out, "mist_units{state=\"queued\"}", g.units_queued);
     sample(out, "mist_units{state=\"leased\"}", g.units_leased);
     sample(out, "mist_units{state=\"done\"}", g.units_done);
-    header(out, "mist_units_claimed_total", "counter", "Work units claimed by this process's workers.");
+    header(out, "mist_units_claimed_total", "counter",
+           "Work units claimed by this process's workers.");
     sample(out, "mist_units_claimed_total", units_claimed.load());
     header(out, "mist_unit_lease_expirations_total", "counter",
            "Claims that took a unit whose lease had expired (its worker was lost).");
@@ -94,9 +95,11 @@ std::string Metrics::render(const Gauges& g) const {
                              "Time from submission to the start of rendering.");
     job_duration_seconds.write(out, "mist_job_duration_seconds",
                                "Time from the start of rendering to the end.");
-    header(out, "mist_samples_total", "counter", "Camera samples rendered.");
+    header(out, "mist_samples_total", "counter",
+           "Camera samples in the work units this process committed.");
     sample(out, "mist_samples_total", samples.load());
-    header(out, "mist_rays_total", "counter", "Rays traced (camera, bounce and shadow).");
+    header(out, "mist_rays_total", "counter",
+           "Rays traced (camera, bounce and shadow) in the units this process committed.");
     sample(out, "mist_rays_total", rays.load());
     header(out, "mist_invalid_samples_total", "counter",
            "Samples dropped for not being finite and non-negative, by kind.");
@@ -105,9 +108,9 @@ std::string Metrics::render(const Gauges& g) const {
     sample(out, "mist_invalid_samples_total{kind=\"negative\"}", invalid_negative.load());
     header(out, "mist_http_requests_total", "counter", "HTTP requests handled.");
     sample(out, "mist_http_requests_total", http_requests.load());
-    header(out, "mist_scene_cache_hits_total", "counter", "Jobs that reused a built scene.");
+    header(out, "mist_scene_cache_hits_total", "counter", "Work units that reused a built scene.");
     sample(out, "mist_scene_cache_hits_total", scene_cache_hits.load());
-    header(out, "mist_scene_cache_misses_total", "counter", "Jobs that built their scene.");
+    header(out, "mist_scene_cache_misses_total", "counter", "Work units that built their scene.");
     sample(out, "mist_scene_cache_misses_total", scene_cache_misses.load());
     return out;
 }

@@ -15,8 +15,8 @@ struct ServerConfig {
     /// Empty: the embedded SQLite store in data_dir. Else a PostgreSQL URI (farm mode).
     std::string store_uri;
     std::filesystem::path scenes_dir =
-        "scenes";            ///< where OBJ references in submitted scenes resolve
-    int workers = 1;         ///< in-process workers (units rendered at once); 0 only with a store_uri
+        "scenes";     ///< where OBJ references in submitted scenes resolve
+    int workers = 1;  ///< in-process workers (units rendered at once); 0 only with a store_uri
     int render_threads = 0;  ///< per job; 0 = all cores
     size_t max_queue = 1000;
     std::string token;  ///< empty = no authentication

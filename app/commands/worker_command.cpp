@@ -7,11 +7,11 @@
 #include <spdlog/spdlog.h>
 #include <unistd.h>
 
+#include <httplib.h>
 #include <atomic>
 #include <condition_variable>
 #include <csignal>
 #include <cstdio>
-#include <httplib.h>
 #include <mutex>
 #include <thread>
 
@@ -89,10 +89,10 @@ int run_worker(const WorkerOptions& opt) {
             res.set_content(ready ? "{\"status\":\"ready\"}" : "{\"status\":\"not ready\"}",
                             "application/json");
         });
-        const int port = opt.health_port == 0 ? health.bind_to_any_port("127.0.0.1")
-                                              : (health.bind_to_port("0.0.0.0", opt.health_port)
-                                                     ? opt.health_port
-                                                     : -1);
+        const int port =
+            opt.health_port == 0
+                ? health.bind_to_any_port("127.0.0.1")
+                : (health.bind_to_port("0.0.0.0", opt.health_port) ? opt.health_port : -1);
         if (port < 0)
             throw InputError("--health-port " + std::to_string(opt.health_port),
                              "cannot listen on this port");
@@ -133,7 +133,8 @@ int run_worker(const WorkerOptions& opt) {
 
 void add_worker_command(CLI::App& app, int& exit_code) {
     auto opt = std::make_shared<WorkerOptions>();
-    CLI::App* cmd = app.add_subcommand("worker", "Render work units of a farm's jobs (PostgreSQL store)");
+    CLI::App* cmd =
+        app.add_subcommand("worker", "Render work units of a farm's jobs (PostgreSQL store)");
     cmd->add_option("--store", opt->store, "The farm's store: a libpq URI, postgresql://...")
         ->required();
     cmd->add_option("--threads", opt->threads, "Render threads (default: all cores)")

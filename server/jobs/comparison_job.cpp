@@ -141,8 +141,7 @@ ComparisonUnitResult JobService::run_comparison_unit(const ClaimedUnit& claimed,
                         m_store->update(*j);
                     }
                 }
-                const double elapsed =
-                    std::chrono::duration<double>(now - started).count();
+                const double elapsed = std::chrono::duration<double>(now - started).count();
                 if (limit_s > 0 && elapsed > limit_s && !timed_out) {
                     timed_out = true;
                     control.cancel = true;

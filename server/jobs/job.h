@@ -36,11 +36,12 @@ struct JobRecord {
     int attempts = 0;      ///< times it started (a restart or a lost coordinator starts it again)
     int64_t spp_done = 0;  ///< comparisons: progress units (see comparison_progress_total)
     int64_t spp_total = 0;
+    int64_t pixels = 0;      ///< of the image (renders): progress is samples taken / pixels
     int64_t units_done = 0;  ///< work units (server/units/work_units.h) committed
     int64_t units_total = 0;
-    std::string build;     ///< the worker build that renders it; empty until a unit is claimed
+    std::string build;  ///< the worker build that renders it; empty until a unit is claimed
     std::vector<std::string> workers;  ///< who rendered its units (JobService::get fills it)
-    nlohmann::json stats;  ///< null until finished
+    nlohmann::json stats;              ///< null until finished
     std::string error_code;
     std::string error_message;
 };

@@ -6,6 +6,8 @@
 #include <chrono>
 #include <thread>
 
+#include "server/units/render_unit.h"
+
 namespace mist::server {
 namespace {
 
@@ -63,8 +65,13 @@ void JobService::start() {
         m_controls.emplace(job, control);
         if (m_stopping) control->cancel = true;
     };
+    hooks.on_progress = [this](RenderControl* control, uint64_t samples) {
+        std::lock_guard lock(m_controls_mutex);
+        m_samples_in_flight[control] = samples;
+    };
     hooks.on_end = [this](int64_t job, RenderControl* control) {
         std::lock_guard lock(m_controls_mutex);
+        m_samples_in_flight.erase(control);
         for (auto [it, end] = m_controls.equal_range(job); it != end; ++it)
             if (it->second == control) {
                 m_controls.erase(it);
@@ -123,9 +130,7 @@ void JobService::stop() {
 }
 
 void JobService::wake_workers() {
-    {
-        std::lock_guard lock(m_wake_mutex);
-    }
+    { std::lock_guard lock(m_wake_mutex); }
     m_wake.notify_all();
 }
 
@@ -155,7 +160,24 @@ JobService::Submitted JobService::enqueue(JobRecord job, const std::vector<nlohm
 
 std::optional<JobRecord> JobService::get(int64_t id) {
     std::optional<JobRecord> job = m_store->get(id);
-    if (job) job->workers = m_store->job_workers(id);
+    if (!job) return job;
+    job->workers = m_store->job_workers(id);
+    if (job->status == JobStatus::Running && job->pixels > 0) {
+        // Progress: the samples of the committed units and of the passes of this process's
+        // units in flight, per pixel. The commit is stored before its unit leaves the
+        // in-flight list, so a sample is counted once or (for an instant) twice, never not.
+        const UnitCounts counts = m_store->unit_counts(id);
+        uint64_t samples = uint64_t(counts.samples);
+        {
+            std::lock_guard lock(m_controls_mutex);
+            for (auto [it, end] = m_controls.equal_range(id); it != end; ++it)
+                if (const auto s = m_samples_in_flight.find(it->second);
+                    s != m_samples_in_flight.end())
+                    samples += s->second;
+        }
+        job->units_done = counts.done;
+        job->spp_done = std::min<int64_t>(job->spp_total, int64_t(samples) / job->pixels);
+    }
     return job;
 }
 
@@ -236,6 +258,14 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
     job.error_code = code;
     job.error_message = message;
     m_assemblies.erase(job.id);
+    if (status != JobStatus::Succeeded && job.stats.is_null() && job.kind == kKindRender) {
+        // What the units committed so far took: it adds up with the metrics' counters.
+        try {
+            job.stats = committed_stats(job.id);
+        } catch (const std::exception& e) {
+            spdlog::warn("job {}: no statistics of its committed units: {}", job.id, e.what());
+        }
+    }
     // Counters first: a client that sees the final status then reads /metrics finds it counted.
     m_metrics.jobs_finished[size_t(status)]++;
     if (job.started_at > 0)
@@ -271,17 +301,42 @@ void JobService::finish(JobRecord& job, JobStatus status, const std::string& cod
         spdlog::warn("job {}: {} ({}: {})", job.id, to_string(status), code, message);
 }
 
+nlohmann::json JobService::committed_stats(int64_t id) {
+    const UnitCounts counts = m_store->unit_counts(id);
+    RenderResult totals;
+    int64_t units = 0;
+    for (int64_t i = 0; i < counts.total && units < counts.done; ++i) {
+        if (std::optional<UnitOutput> out = m_store->unit_output(id, int(i))) {
+            add_unit_stats(out->stats, totals, 1 << 30);
+            ++units;
+        }
+    }
+    return {{"samples", totals.stats.samples},
+            {"rays", totals.stats.rays},
+            {"seconds", totals.seconds},
+            {"units_done", units},
+            {"invalid_samples",
+             {{"nan", totals.stats.invalid.nan},
+              {"inf", totals.stats.invalid.inf},
+              {"negative", totals.stats.invalid.negative}}}};
+}
+
 void JobService::coordinate(int64_t id) {
     std::lock_guard lock(m_state_mutex);
     std::optional<JobRecord> job = m_store->get(id);
-    if (!job || job->status != JobStatus::Running) {
+    if (!job || is_finished(job->status)) {
         m_assemblies.erase(id);
         return;
     }
     const UnitCounts counts = m_store->unit_counts(id);
+    // A queued job is looked at only when its units are all in: a crash between the last
+    // commit and the merge leaves it so, with nothing left to claim.
+    if (job->status == JobStatus::Queued && (counts.total == 0 || counts.done < counts.total) &&
+        counts.failed == 0)
+        return;
     if (counts.failed > 0) {
-        const UnitFailure f = m_store->unit_failure(id).value_or(
-            UnitFailure{0, "internal_error", "a unit failed"});
+        const UnitFailure f =
+            m_store->unit_failure(id).value_or(UnitFailure{0, "internal_error", "a unit failed"});
         return finish(*job, JobStatus::Failed, f.code, f.message);
     }
     if (job->kind == kKindComparison)
@@ -295,8 +350,7 @@ void JobService::coordinate_loop() {
         try {
             // On a farm one serve coordinates; the others are standbys until its lock is free.
             if (!m_coordinator_lock || m_coordinator_lock->try_hold())
-                for (const JobRecord& job : m_store->unfinished())
-                    if (job.status == JobStatus::Running) coordinate(job.id);
+                for (const JobRecord& job : m_store->unfinished()) coordinate(job.id);
         } catch (const std::exception& e) {
             spdlog::warn("coordinator: {}", e.what());
         }

@@ -109,6 +109,8 @@ class JobService {
     void finish(JobRecord& job, JobStatus status, const std::string& code,
                 const std::string& message);
     void wake_workers();
+    /// Samples, rays and seconds of a job's committed units (a failed or canceled job's stats).
+    nlohmann::json committed_stats(int64_t id);
 
     ServerConfig m_config;
     Metrics& m_metrics;
@@ -121,6 +123,7 @@ class JobService {
     std::map<int64_t, Assembly> m_assemblies;
     std::mutex m_controls_mutex;  ///< in-process units being rendered, by job
     std::multimap<int64_t, RenderControl*> m_controls;
+    std::map<RenderControl*, uint64_t> m_samples_in_flight;  ///< of those units
 
     std::vector<std::unique_ptr<UnitWorker>> m_unit_workers;
     std::vector<std::thread> m_workers;

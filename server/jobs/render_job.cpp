@@ -30,6 +30,7 @@ JobService::Submitted JobService::submit(const nlohmann::json& body, const std::
     job.body_hash = body_hash_hex(body_text);
     job.created_at = unix_now();
     job.spp_total = req.settings.spp;
+    job.pixels = int64_t(req.desc.camera.width) * int64_t(req.desc.camera.height);
     std::vector<nlohmann::json> units;
     for (const WorkUnit& u :
          plan_units(req.desc.camera.width, req.desc.camera.height, uint32_t(req.settings.spp),
@@ -66,8 +67,7 @@ void JobService::assemble_render(JobRecord& job, const UnitCounts& counts) {
         if (a.next == before && a.next < counts.total) return;
         const uint32_t spp = uint32_t(req.settings.spp);
         job.units_done = counts.done;
-        // Samples per pixel of the merged prefix: every unit of a range covers the image.
-        job.spp_done = counts.total > 0 ? int64_t(spp) * a.next / counts.total : 0;
+        job.spp_done = job.pixels > 0 ? std::min<int64_t>(spp, counts.samples / job.pixels) : 0;
         const std::filesystem::path dir = job_dir(job.id);
         std::filesystem::create_directories(dir);
         const auto now = std::chrono::steady_clock::now();

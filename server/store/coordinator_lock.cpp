@@ -18,7 +18,8 @@ bool CoordinatorLock::try_hold() {
             return true;
         }
         if (!m_conn.ok()) m_conn = PgConnection::connect(m_uri, 5);
-        const PgResult r = m_conn.exec_params("SELECT pg_try_advisory_lock($1)", {kCoordinatorLockKey});
+        const PgResult r =
+            m_conn.exec_params("SELECT pg_try_advisory_lock($1)", {kCoordinatorLockKey});
         m_held = r.text(0, 0) == "t";
         if (m_held) spdlog::info("coordinator: this server coordinates the farm now");
         return m_held;

@@ -62,6 +62,7 @@ struct ClaimedUnit {
     JobRecord job;
     nlohmann::json unit;        ///< the unit's spec (server/units/work_units.h for renders)
     bool took_expired = false;  ///< the unit's previous lease had expired (a lost worker)
+    bool started_job = false;   ///< this claim started the job (it was queued)
 };
 
 /// What a worker hands back for a unit: the film (bytes), its render statistics and seconds.
@@ -70,13 +71,15 @@ struct UnitOutput {
     std::string film;
     nlohmann::json stats;
     double seconds = 0;
+    int64_t samples = 0;  ///< camera samples taken (progress)
 };
 
 enum class LeaseState : uint8_t { Held, Lost, Canceled };
 
 struct UnitCounts {
     int64_t total = 0, queued = 0, leased = 0, done = 0, failed = 0;
-    double seconds = 0;  ///< render seconds of the done units
+    double seconds = 0;   ///< render seconds of the done units
+    int64_t samples = 0;  ///< camera samples of the done units
 };
 
 /// Why a unit failed for good: the first failed unit's code and message.

@@ -20,11 +20,12 @@ constexpr double kConnectTimeoutSeconds = 5;
 // Held while the schema is created: CREATE TABLE IF NOT EXISTS run by two processes at once can
 // still collide in the catalog.
 constexpr int64_t kSchemaLockKey = 0x6d697374'00000001;  // "mist", 1
+constexpr int kSchemaVersion = 1;
 
 constexpr const char* kColumns =
     "id, name, status, priority, spec, COALESCE(idempotency_key, ''), body_hash, created_at,"
     " started_at, finished_at, attempts, spp_done, spp_total, stats, error_code, error_message,"
-    " kind, units_done, units_total, build";
+    " kind, units_done, units_total, build, pixels";
 
 JobRecord read_job(const PgResult& r, int row) {
     JobRecord j;
@@ -49,6 +50,7 @@ JobRecord read_job(const PgResult& r, int row) {
     j.units_done = r.int64(row, 17);
     j.units_total = r.int64(row, 18);
     j.build = r.text(row, 19);
+    j.pixels = r.int64(row, 20);
     return j;
 }
 
@@ -64,6 +66,7 @@ UnitCounts read_counts(const PgResult& r) {
         if (state == "done") {
             c.done = n;
             c.seconds = r.is_null(i, 2) ? 0 : r.float64(i, 2);
+            c.samples = r.is_null(i, 3) ? 0 : r.int64(i, 3);
         }
     }
     return c;
@@ -82,9 +85,10 @@ class PgJobStore final : public JobStore {
             return with_transaction(c, [&](PgConnection& c) {
                 existed = false;
                 if (!job.idempotency_key.empty()) {
-                    const PgResult r = c.exec_params(std::string("SELECT ") + kColumns +
-                                                         " FROM mist_jobs WHERE idempotency_key = $1",
-                                                     {job.idempotency_key});
+                    const PgResult r =
+                        c.exec_params(std::string("SELECT ") + kColumns +
+                                          " FROM mist_jobs WHERE idempotency_key = $1",
+                                      {job.idempotency_key});
                     if (r.rows() > 0) {
                         existed = true;
                         return read_job(r, 0);
@@ -93,11 +97,12 @@ class PgJobStore final : public JobStore {
                 job.units_total = int64_t(units.size());
                 const PgResult r = c.exec_params(
                     "INSERT INTO mist_jobs (name, status, priority, spec, idempotency_key,"
-                    " body_hash, created_at, spp_total, kind, units_total)"
-                    " VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10) RETURNING id",
+                    " body_hash, created_at, spp_total, kind, units_total, pixels)"
+                    " VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) RETURNING id",
                     {job.name, std::string(to_string(job.status)), job.priority, job.spec.dump(),
                      job.idempotency_key.empty() ? PgParam(nullptr) : PgParam(job.idempotency_key),
-                     job.body_hash, job.created_at, job.spp_total, job.kind, job.units_total});
+                     job.body_hash, job.created_at, job.spp_total, job.kind, job.units_total,
+                     job.pixels});
                 job.id = r.int64(0, 0);
                 nlohmann::json list = nlohmann::json::array();
                 for (const nlohmann::json& u : units) list.push_back(u.dump());
@@ -165,8 +170,8 @@ class PgJobStore final : public JobStore {
             return with_transaction(c, [&](PgConnection& c) {
                 for (const char* t : {"mist_units", "mist_job_workers", "mist_files"})
                     c.exec_params(std::string("DELETE FROM ") + t + " WHERE job_id = $1", {id});
-                return c.exec_params("DELETE FROM mist_jobs WHERE id = $1", {id})
-                           .affected_rows() > 0;
+                return c.exec_params("DELETE FROM mist_jobs WHERE id = $1", {id}).affected_rows() >
+                       0;
             });
         });
     }
@@ -214,7 +219,8 @@ class PgJobStore final : public JobStore {
                             " JOIN mist_jobs j ON j.id = u.job_id"
                             " WHERE j.status IN ('queued', 'running')"
                             " AND (j.build = '' OR j.build = $1) AND (j.kind = 'render' OR $2 = 1)"
-                            " AND (u.state = 'queued' OR (u.state = 'leased' AND u.lease_expires < ") +
+                            " AND (u.state = 'queued' OR (u.state = 'leased' AND u.lease_expires "
+                            "< ") +
                             kNow +
                             "))"
                             " AND NOT EXISTS (SELECT 1 FROM mist_job_workers f WHERE"
@@ -241,17 +247,19 @@ class PgJobStore final : public JobStore {
                     }
                     cu.lease.attempt = attempt + 1;
                     cu.lease.worker = w.name;
-                    c.exec_params(std::string("UPDATE mist_units SET state = 'leased', attempt = $1,"
-                                              " worker = $2, lease_expires = ") +
-                                      kNow + " + $3 WHERE job_id = $4 AND unit = $5",
-                                  {cu.lease.attempt, w.name, lease_seconds, cu.lease.job_id,
-                                   cu.lease.unit});
-                    c.exec_params(std::string("UPDATE mist_jobs SET status = 'running',"
-                                              " started_at = ") +
-                                      kNow +
-                                      ", attempts = attempts + 1, spp_done = 0"
-                                      " WHERE id = $1 AND status = 'queued'",
-                                  {cu.lease.job_id});
+                    c.exec_params(
+                        std::string("UPDATE mist_units SET state = 'leased', attempt = $1,"
+                                    " worker = $2, lease_expires = ") +
+                            kNow + " + $3 WHERE job_id = $4 AND unit = $5",
+                        {cu.lease.attempt, w.name, lease_seconds, cu.lease.job_id, cu.lease.unit});
+                    cu.started_job =
+                        c.exec_params(std::string("UPDATE mist_jobs SET status = 'running',"
+                                                  " started_at = ") +
+                                          kNow +
+                                          ", attempts = attempts + 1, spp_done = 0"
+                                          " WHERE id = $1 AND status = 'queued'",
+                                      {cu.lease.job_id})
+                            .affected_rows() > 0;
                     c.exec_params("UPDATE mist_jobs SET build = $1 WHERE id = $2 AND build = ''",
                                   {w.build, cu.lease.job_id});
                     const PgResult j = c.exec_params(
@@ -267,12 +275,12 @@ class PgJobStore final : public JobStore {
 
     LeaseState heartbeat(const UnitLease& l, double lease_seconds) override {
         return run([&](PgConnection& c) {
-            const PgResult r = c.exec_params(
-                std::string("UPDATE mist_units u SET lease_expires = ") + kNow +
-                    " + $1 FROM mist_jobs j WHERE j.id = u.job_id AND u.job_id = $2"
-                    " AND u.unit = $3 AND u.attempt = $4 AND u.state = 'leased'"
-                    " AND j.status IN ('queued', 'running') RETURNING 1",
-                {lease_seconds, l.job_id, l.unit, l.attempt});
+            const PgResult r =
+                c.exec_params(std::string("UPDATE mist_units u SET lease_expires = ") + kNow +
+                                  " + $1 FROM mist_jobs j WHERE j.id = u.job_id AND u.job_id = $2"
+                                  " AND u.unit = $3 AND u.attempt = $4 AND u.state = 'leased'"
+                                  " AND j.status IN ('queued', 'running') RETURNING 1",
+                              {lease_seconds, l.job_id, l.unit, l.attempt});
             if (r.rows() > 0) return LeaseState::Held;
             const PgResult s = c.exec_params(
                 "SELECT u.state, u.attempt, j.status FROM mist_units u JOIN mist_jobs j"
@@ -290,10 +298,10 @@ class PgJobStore final : public JobStore {
             return with_transaction(c, [&](PgConnection& c) {
                 const PgResult r = c.exec_params(
                     "UPDATE mist_units SET state = 'done', film = $1, stats = $2, seconds = $3,"
-                    " lease_expires = 0 WHERE job_id = $4 AND unit = $5 AND attempt = $6"
-                    " AND state = 'leased'",
+                    " samples = $7, lease_expires = 0 WHERE job_id = $4 AND unit = $5"
+                    " AND attempt = $6 AND state = 'leased'",
                     {PgParam::bytes(out.film), out.stats.dump(), out.seconds, l.job_id, l.unit,
-                     l.attempt});
+                     l.attempt, out.samples});
                 if (r.affected_rows() == 0) return false;
                 count_job_worker(c, l, 1, 0);
                 return true;
@@ -330,17 +338,19 @@ class PgJobStore final : public JobStore {
 
     UnitCounts unit_counts(int64_t job_id) override {
         return run([&](PgConnection& c) {
-            return read_counts(c.exec_params(
-                "SELECT state, COUNT(*), SUM(seconds) FROM mist_units WHERE job_id = $1"
-                " GROUP BY state",
-                {job_id}));
+            return read_counts(
+                c.exec_params("SELECT state, COUNT(*), SUM(seconds), SUM(samples) FROM mist_units"
+                              " WHERE job_id = $1"
+                              " GROUP BY state",
+                              {job_id}));
         });
     }
 
     UnitCounts unit_totals() override {
         return run([&](PgConnection& c) {
             return read_counts(
-                c.exec("SELECT u.state, COUNT(*), SUM(u.seconds) FROM mist_units u JOIN mist_jobs j"
+                c.exec("SELECT u.state, COUNT(*), SUM(u.seconds), SUM(u.samples) FROM mist_units u"
+                       " JOIN mist_jobs j"
                        " ON j.id = u.job_id WHERE j.status IN ('queued', 'running')"
                        " GROUP BY u.state"));
         });
@@ -349,8 +359,8 @@ class PgJobStore final : public JobStore {
     std::optional<UnitOutput> unit_output(int64_t job_id, int unit) override {
         return run([&](PgConnection& c) -> std::optional<UnitOutput> {
             const PgResult r = c.exec_params(
-                "SELECT film, stats, seconds FROM mist_units WHERE job_id = $1 AND unit = $2"
-                " AND state = 'done'",
+                "SELECT film, stats, seconds, samples FROM mist_units WHERE job_id = $1"
+                " AND unit = $2 AND state = 'done'",
                 {job_id, unit});
             if (r.rows() == 0) return std::nullopt;
             UnitOutput out;
@@ -358,6 +368,7 @@ class PgJobStore final : public JobStore {
             out.film = r.is_null(0, 0) ? std::string() : r.bytes(0, 0);
             out.stats = nlohmann::json::parse(r.text(0, 1), nullptr, false);
             out.seconds = r.float64(0, 2);
+            out.samples = r.int64(0, 3);
             return out;
         });
     }
@@ -401,9 +412,9 @@ class PgJobStore final : public JobStore {
 
     std::vector<WorkerRecord> workers() override {
         return run([&](PgConnection& c) {
-            const PgResult r =
-                c.exec("SELECT name, host, threads, version, build, current, started_at,"
-                       " last_seen, units_done, failures FROM mist_workers ORDER BY name");
+            const PgResult r = c.exec(
+                "SELECT name, host, threads, version, build, current, started_at,"
+                " last_seen, units_done, failures FROM mist_workers ORDER BY name");
             std::vector<WorkerRecord> out;
             for (int i = 0; i < r.rows(); ++i) {
                 WorkerRecord w;
@@ -436,9 +447,20 @@ class PgJobStore final : public JobStore {
     }
 
   private:
+    /// Creates the tables unless this schema version is there already. The check comes first
+    /// and takes no lock: DDL on tables that workers are claiming from (CREATE INDEX IF NOT
+    /// EXISTS locks the table even when the index exists) deadlocks with their claims.
     void create_schema() {
+        const auto current = [&](PgConnection& c) {
+            if (c.exec("SELECT to_regclass('mist_schema') IS NOT NULL").text(0, 0) != "t")
+                return false;
+            const PgResult r = c.exec("SELECT MAX(version) FROM mist_schema");
+            return !r.is_null(0, 0) && r.int64(0, 0) >= kSchemaVersion;
+        };
+        if (current(m_conn)) return;
         with_transaction(m_conn, [&](PgConnection& c) {
             c.exec_params("SELECT pg_advisory_xact_lock($1)", {kSchemaLockKey});
+            if (current(c)) return;
             c.exec(
                 "CREATE TABLE IF NOT EXISTS mist_jobs ("
                 " id BIGSERIAL PRIMARY KEY, kind TEXT NOT NULL DEFAULT 'render',"
@@ -452,7 +474,7 @@ class PgJobStore final : public JobStore {
                 " spp_total BIGINT NOT NULL DEFAULT 0, stats TEXT NOT NULL DEFAULT '',"
                 " error_code TEXT NOT NULL DEFAULT '', error_message TEXT NOT NULL DEFAULT '',"
                 " units_done BIGINT NOT NULL DEFAULT 0, units_total BIGINT NOT NULL DEFAULT 0,"
-                " build TEXT NOT NULL DEFAULT '');"
+                " build TEXT NOT NULL DEFAULT '', pixels BIGINT NOT NULL DEFAULT 0);"
                 "CREATE INDEX IF NOT EXISTS mist_jobs_status ON mist_jobs(status);"
                 "CREATE TABLE IF NOT EXISTS mist_units ("
                 " job_id BIGINT NOT NULL, unit INTEGER NOT NULL, spec TEXT NOT NULL,"
@@ -460,6 +482,7 @@ class PgJobStore final : public JobStore {
                 " worker TEXT NOT NULL DEFAULT '',"
                 " lease_expires DOUBLE PRECISION NOT NULL DEFAULT 0, film BYTEA,"
                 " stats TEXT NOT NULL DEFAULT '', seconds DOUBLE PRECISION NOT NULL DEFAULT 0,"
+                " samples BIGINT NOT NULL DEFAULT 0,"
                 " error_code TEXT NOT NULL DEFAULT '', error_message TEXT NOT NULL DEFAULT '',"
                 " PRIMARY KEY (job_id, unit));"
                 "CREATE INDEX IF NOT EXISTS mist_units_open ON mist_units(job_id, unit)"
@@ -476,7 +499,9 @@ class PgJobStore final : public JobStore {
                 "CREATE TABLE IF NOT EXISTS mist_files ("
                 " job_id BIGINT NOT NULL, name TEXT NOT NULL, data BYTEA NOT NULL,"
                 " PRIMARY KEY (job_id, name));"
-                "CREATE TABLE IF NOT EXISTS mist_probe (x INTEGER)");
+                "CREATE TABLE IF NOT EXISTS mist_probe (x INTEGER);"
+                "CREATE TABLE IF NOT EXISTS mist_schema (version INTEGER NOT NULL)");
+            c.exec_params("INSERT INTO mist_schema VALUES ($1)", {kSchemaVersion});
         });
     }
 
@@ -501,6 +526,9 @@ class PgJobStore final : public JobStore {
                 if (!m_conn.ok()) m_conn = PgConnection::connect(m_uri, kConnectTimeoutSeconds);
                 return fn(m_conn);
             } catch (const PgError& e) {
+                // Class 40 (a deadlock, a serialization failure): the transaction was rolled
+                // back whole, and running it again is what the server asks for.
+                if (e.sqlstate.rfind("40", 0) == 0 && attempt < 3) continue;
                 if (e.connection_lost && attempt == 0) {
                     spdlog::warn("job store {}: connection lost ({}); reconnecting",
                                  m_conn.redacted_uri(), e.what());

@@ -9,6 +9,22 @@
 
 namespace mist::server {
 
+/// A disk that is full, read-only or failing, or a lock held too long, is StoreUnavailable
+/// (the request may succeed later); anything else is a plain error.
+[[noreturn]] inline void throw_sqlite_error(int rc, const std::string& what) {
+    switch (rc & 0xff) {  // the primary result code
+        case SQLITE_FULL:
+            throw StoreUnavailable(what, true);
+        case SQLITE_READONLY:
+        case SQLITE_IOERR:
+        case SQLITE_CANTOPEN:
+        case SQLITE_BUSY:
+            throw StoreUnavailable(what, false);
+        default:
+            throw std::runtime_error(what);
+    }
+}
+
 class SqliteStatement {
   public:
     SqliteStatement(sqlite3* db, const char* sql) : m_db(db) {
@@ -39,18 +55,7 @@ class SqliteStatement {
         const int rc = sqlite3_step(m_stmt);
         if (rc == SQLITE_ROW) return true;
         if (rc == SQLITE_DONE) return false;
-        const std::string what = std::string("sqlite step: ") + sqlite3_errmsg(m_db);
-        switch (rc & 0xff) {  // the primary result code
-            case SQLITE_FULL:
-                throw StoreUnavailable(what, true);
-            case SQLITE_READONLY:
-            case SQLITE_IOERR:
-            case SQLITE_CANTOPEN:
-            case SQLITE_BUSY:
-                throw StoreUnavailable(what, false);
-            default:
-                throw std::runtime_error(what);
-        }
+        throw_sqlite_error(rc, std::string("sqlite step: ") + sqlite3_errmsg(m_db));
     }
     int64_t column_int(int i) { return sqlite3_column_int64(m_stmt, i); }
     double column_double(int i) { return sqlite3_column_double(m_stmt, i); }
@@ -78,10 +83,10 @@ class SqliteStatement {
 
 inline void sqlite_exec(sqlite3* db, const char* sql) {
     char* err = nullptr;
-    if (sqlite3_exec(db, sql, nullptr, nullptr, &err) != SQLITE_OK) {
+    if (const int rc = sqlite3_exec(db, sql, nullptr, nullptr, &err); rc != SQLITE_OK) {
         std::string msg = err ? err : "unknown error";
         sqlite3_free(err);
-        throw std::runtime_error("sqlite: " + msg);
+        throw_sqlite_error(rc, "sqlite: " + msg);
     }
 }
 

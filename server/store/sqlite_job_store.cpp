@@ -14,7 +14,7 @@ namespace {
 constexpr const char* kColumns =
     "id, name, status, priority, spec, idempotency_key, body_hash, created_at, started_at, "
     "finished_at, attempts, spp_done, spp_total, stats, error_code, error_message, kind, "
-    "units_done, units_total, build";
+    "units_done, units_total, build, pixels";
 
 constexpr int kBlocklistFailures = 2;  // failures of one worker on one job that keep it off
 
@@ -46,6 +46,7 @@ JobRecord read_row(SqliteStatement& st) {
     j.units_done = st.column_int(17);
     j.units_total = st.column_int(18);
     j.build = st.column_text(19);
+    j.pixels = st.column_int(20);
     return j;
 }
 
@@ -99,6 +100,7 @@ class SqliteJobStore final : public JobStore {
                     " state TEXT NOT NULL DEFAULT 'queued', attempt INTEGER NOT NULL DEFAULT 0,"
                     " worker TEXT NOT NULL DEFAULT '', lease_expires REAL NOT NULL DEFAULT 0,"
                     " film BLOB, stats TEXT NOT NULL DEFAULT '', seconds REAL NOT NULL DEFAULT 0,"
+                    " samples INTEGER NOT NULL DEFAULT 0,"
                     " error_code TEXT NOT NULL DEFAULT '', error_message TEXT NOT NULL DEFAULT '',"
                     " PRIMARY KEY (job_id, unit));"
                     "CREATE INDEX IF NOT EXISTS units_state ON units(state, job_id);"
@@ -138,7 +140,8 @@ class SqliteJobStore final : public JobStore {
         SqliteStatement st(m_db,
                            "INSERT INTO jobs (name, status, priority, spec, idempotency_key, "
                            "body_hash, created_at,"
-                           " spp_total, kind, units_total) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
+                           " spp_total, kind, units_total, pixels)"
+                           " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)");
         st.bind(1, job.name)
             .bind(2, std::string(to_string(job.status)))
             .bind(3, int64_t(job.priority));
@@ -146,7 +149,7 @@ class SqliteJobStore final : public JobStore {
             .bind(6, job.body_hash)
             .bind(7, job.created_at)
             .bind(8, job.spp_total);
-        st.bind(9, job.kind).bind(10, job.units_total);
+        st.bind(9, job.kind).bind(10, job.units_total).bind(11, job.pixels);
         if (job.idempotency_key.empty())
             st.bind_null(5);
         else
@@ -216,8 +219,8 @@ class SqliteJobStore final : public JobStore {
     bool remove(int64_t id) override {
         std::lock_guard lock(m_mutex);
         Transaction txn(m_db);
-        for (const char* sql : {"DELETE FROM units WHERE job_id = ?",
-                                "DELETE FROM job_workers WHERE job_id = ?"}) {
+        for (const char* sql :
+             {"DELETE FROM units WHERE job_id = ?", "DELETE FROM job_workers WHERE job_id = ?"}) {
             SqliteStatement st(m_db, sql);
             st.bind(1, id);
             st.step();
@@ -284,15 +287,18 @@ class SqliteJobStore final : public JobStore {
             u.bind(1, int64_t(c.lease.attempt)).bind(2, worker.name).bind(3, now + lease_seconds);
             u.bind(4, c.lease.job_id).bind(5, int64_t(c.lease.unit));
             u.step();
-            SqliteStatement j(m_db,
-                              "UPDATE jobs SET status = 'running', started_at = ?,"
-                              " attempts = attempts + 1, spp_done = 0 WHERE id = ? AND status = 'queued'");
+            SqliteStatement j(
+                m_db,
+                "UPDATE jobs SET status = 'running', started_at = ?,"
+                " attempts = attempts + 1, spp_done = 0 WHERE id = ? AND status = 'queued'");
             j.bind(1, now).bind(2, c.lease.job_id);
             j.step();
+            c.started_job = sqlite3_changes(m_db) > 0;
             SqliteStatement b(m_db, "UPDATE jobs SET build = ? WHERE id = ? AND build = ''");
             b.bind(1, worker.build).bind(2, c.lease.job_id);
             b.step();
-            SqliteStatement r(m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
+            SqliteStatement r(
+                m_db, (std::string("SELECT ") + kColumns + " FROM jobs WHERE id = ?").c_str());
             r.bind(1, c.lease.job_id);
             if (!r.step()) throw std::runtime_error("claim: the job vanished");
             c.job = read_row(r);
@@ -326,10 +332,11 @@ class SqliteJobStore final : public JobStore {
         Transaction txn(m_db);
         SqliteStatement u(m_db,
                           "UPDATE units SET state = 'done', film = ?, stats = ?, seconds = ?,"
-                          " lease_expires = 0 WHERE job_id = ? AND unit = ? AND attempt = ?"
-                          " AND state = 'leased'");
+                          " samples = ?, lease_expires = 0 WHERE job_id = ? AND unit = ?"
+                          " AND attempt = ? AND state = 'leased'");
         u.bind_blob(1, out.film).bind(2, out.stats.dump()).bind(3, out.seconds);
-        u.bind(4, lease.job_id).bind(5, int64_t(lease.unit)).bind(6, int64_t(lease.attempt));
+        u.bind(4, out.samples).bind(5, lease.job_id).bind(6, int64_t(lease.unit));
+        u.bind(7, int64_t(lease.attempt));
         u.step();
         if (sqlite3_changes(m_db) == 0) return false;  // the transaction rolls back
         count_job_worker(lease, 1, 0);
@@ -367,7 +374,8 @@ class SqliteJobStore final : public JobStore {
     UnitCounts unit_counts(int64_t job_id) override {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db,
-                          "SELECT state, COUNT(*), SUM(seconds) FROM units WHERE job_id = ?"
+                          "SELECT state, COUNT(*), SUM(seconds), SUM(samples) FROM units"
+                          " WHERE job_id = ?"
                           " GROUP BY state");
         q.bind(1, job_id);
         return read_counts(q);
@@ -376,7 +384,8 @@ class SqliteJobStore final : public JobStore {
     UnitCounts unit_totals() override {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db,
-                          "SELECT u.state, COUNT(*), SUM(u.seconds) FROM units u JOIN jobs j"
+                          "SELECT u.state, COUNT(*), SUM(u.seconds), SUM(u.samples) FROM units u"
+                          " JOIN jobs j"
                           " ON j.id = u.job_id WHERE j.status IN ('queued', 'running')"
                           " GROUP BY u.state");
         return read_counts(q);
@@ -385,8 +394,8 @@ class SqliteJobStore final : public JobStore {
     std::optional<UnitOutput> unit_output(int64_t job_id, int unit) override {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db,
-                          "SELECT film, stats, seconds FROM units WHERE job_id = ? AND unit = ?"
-                          " AND state = 'done'");
+                          "SELECT film, stats, seconds, samples FROM units WHERE job_id = ?"
+                          " AND unit = ? AND state = 'done'");
         q.bind(1, job_id).bind(2, int64_t(unit));
         if (!q.step()) return std::nullopt;
         UnitOutput out;
@@ -394,6 +403,7 @@ class SqliteJobStore final : public JobStore {
         out.film = q.column_text(0);
         out.stats = nlohmann::json::parse(q.column_text(1), nullptr, false);
         out.seconds = q.column_double(2);
+        out.samples = q.column_int(3);
         return out;
     }
 
@@ -518,6 +528,7 @@ class SqliteJobStore final : public JobStore {
             if (state == "done") {
                 c.done = n;
                 c.seconds = q.column_double(2);
+                c.samples = q.column_int(3);
             }
         }
         return c;
@@ -556,7 +567,8 @@ class SqliteJobStore final : public JobStore {
             sqlite_exec(m_db,
                         "ALTER TABLE jobs ADD COLUMN units_done INTEGER NOT NULL DEFAULT 0;"
                         "ALTER TABLE jobs ADD COLUMN units_total INTEGER NOT NULL DEFAULT 0;"
-                        "ALTER TABLE jobs ADD COLUMN build TEXT NOT NULL DEFAULT ''");
+                        "ALTER TABLE jobs ADD COLUMN build TEXT NOT NULL DEFAULT '';"
+                        "ALTER TABLE jobs ADD COLUMN pixels INTEGER NOT NULL DEFAULT 0");
     }
 
     std::mutex m_mutex;

@@ -31,8 +31,8 @@ std::string unit_name(const UnitLease& l) {
 /// commit tells whether the lease survived.
 class Heartbeat {
   public:
-    Heartbeat(JobStore& store, const UnitLease& lease, double lease_seconds,
-              RenderControl& control, const std::atomic<bool>& stop, Metrics* metrics)
+    Heartbeat(JobStore& store, const UnitLease& lease, double lease_seconds, RenderControl& control,
+              const std::atomic<bool>& stop, Metrics* metrics)
         : m_thread([&store, lease, lease_seconds, &control, &stop, metrics, this] {
               const double period = std::max(0.05, lease_seconds / 3);
               auto next_beat = Clock::now() + std::chrono::duration_cast<Clock::duration>(
@@ -136,10 +136,13 @@ bool UnitWorker::work_once(const std::atomic<bool>& stop) {
     if (m_metrics) {
         m_metrics->units_claimed++;
         if (claimed->took_expired) m_metrics->unit_lease_expirations++;
+        if (claimed->started_job)
+            m_metrics->queue_wait_seconds.observe(claimed->job.started_at -
+                                                  claimed->job.created_at);
     }
     if (claimed->took_expired)
-        spdlog::warn("unit {}: its lease had expired; attempt {} on {}",
-                     unit_name(claimed->lease), claimed->lease.attempt, m_config.info.name);
+        spdlog::warn("unit {}: its lease had expired; attempt {} on {}", unit_name(claimed->lease),
+                     claimed->lease.attempt, m_config.info.name);
     report(unit_name(claimed->lease), 0, 0);
     RenderControl control;
     if (m_hooks.on_start) m_hooks.on_start(claimed->lease.job_id, &control);
@@ -152,7 +155,8 @@ bool UnitWorker::work_once(const std::atomic<bool>& stop) {
     }
     if (m_hooks.on_end) m_hooks.on_end(claimed->lease.job_id, &control);
     report("", outcome == Outcome::Committed ? 1 : 0, outcome == Outcome::Failed ? 1 : 0);
-    if (outcome == Outcome::Committed && m_hooks.on_commit) m_hooks.on_commit(claimed->lease.job_id);
+    if (outcome == Outcome::Committed && m_hooks.on_commit)
+        m_hooks.on_commit(claimed->lease.job_id);
     return true;
 }
 
@@ -186,8 +190,7 @@ UnitWorker::Outcome UnitWorker::do_unit(const ClaimedUnit& claimed, RenderContro
     return Outcome::Committed;
 }
 
-UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed,
-                                               RenderControl& control,
+UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed, RenderControl& control,
                                                const std::atomic<bool>& stop) {
     const UnitLease& lease = claimed.lease;
     const auto fail = [&](const std::string& code, const std::string& message, bool permanent) {
@@ -237,7 +240,11 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed,
     RenderedUnit rendered;
     try {
         arena.execute([&] {
-            rendered = render_unit(*scene, req.settings, unit, seconds_limit, &control);
+            rendered = render_unit(*scene, req.settings, unit, seconds_limit, &control,
+                                   [&](uint64_t samples) {
+                                       if (m_hooks.on_progress)
+                                           m_hooks.on_progress(&control, samples);
+                                   });
         });
     } catch (const std::exception& e) {
         beat.reset();
@@ -246,14 +253,7 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed,
     const LeaseState state = beat->state();
     beat.reset();
     const double render_seconds = seconds_since(start);
-    if (m_metrics) {
-        m_metrics->samples += rendered.result.stats.samples;
-        m_metrics->rays += rendered.result.stats.rays;
-        m_metrics->invalid_nan += rendered.result.stats.invalid.nan;
-        m_metrics->invalid_inf += rendered.result.stats.invalid.inf;
-        m_metrics->invalid_negative += rendered.result.stats.invalid.negative;
-        m_metrics->unit_render_seconds.observe(render_seconds);
-    }
+    if (m_metrics) m_metrics->unit_render_seconds.observe(render_seconds);
     if (state == LeaseState::Canceled) return Outcome::Stopped;  // the job is over
     if (rendered.result.stats.canceled || state == LeaseState::Lost) {
         if (state == LeaseState::Lost) {
@@ -280,15 +280,27 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed,
                            scene->camera.height);
     out.stats = unit_stats_json(rendered.result);
     out.seconds = rendered.result.seconds;
+    out.samples = int64_t(rendered.result.stats.samples);
     const auto commit_start = Clock::now();
     const bool accepted = m_store.commit(lease, out);
     if (m_metrics) m_metrics->unit_commit_seconds.observe(seconds_since(commit_start));
     if (!accepted) {
         if (m_metrics) m_metrics->unit_commits_refused++;
-        spdlog::warn("unit {}: commit of attempt {} refused (the lease had passed to another "
-                     "worker)",
-                     unit_name(lease), lease.attempt);
+        spdlog::warn(
+            "unit {}: commit of attempt {} refused (the lease had passed to another "
+            "worker)",
+            unit_name(lease), lease.attempt);
         return Outcome::Refused;
+    }
+    // Counted once the samples are in the store: the counters add up to the jobs' stats,
+    // whatever was rendered and thrown away (canceled, refused, lost units).
+    if (m_metrics) {
+        const PassStats& s = rendered.result.stats;
+        m_metrics->samples += s.samples;
+        m_metrics->rays += s.rays;
+        m_metrics->invalid_nan += s.invalid.nan;
+        m_metrics->invalid_inf += s.invalid.inf;
+        m_metrics->invalid_negative += s.invalid.negative;
     }
     return Outcome::Committed;
 }

@@ -48,6 +48,8 @@ class UnitWorker {
         std::function<void(int64_t job_id, RenderControl*)> on_end;
         /// A unit of the job was committed (the embedded server merges at once).
         std::function<void(int64_t job_id)> on_commit;
+        /// Camera samples the unit on `control` has taken so far (live progress).
+        std::function<void(RenderControl*, uint64_t samples)> on_progress;
         ComparisonRunner run_comparison;
     };
 

@@ -125,7 +125,7 @@ TEST(ServerFaults, KillNineWhileResultsAreWrittenLosesAndCorruptsNothing) {
         ASSERT_EQ(clean.wait_finished(id)["status"], "succeeded");
         reference = fetch_images(clean, id, dir);
     }
-    // Each window of run_job's result writes, in order: the EXR being written, the EXR in place,
+    // Each window of the job's result writes, in order: the EXR being written, the EXR in place,
     // the PNG being written, the PNG in place, the preview replaced (the last step before the
     // store says succeeded).
     const std::vector<std::string> windows = {".tmp-image.exr", "image.exr", ".tmp-image.png",
@@ -148,18 +148,20 @@ TEST(ServerFaults, KillNineWhileResultsAreWrittenLosesAndCorruptsNothing) {
         second.start();
         const json done = second.wait_finished(id, 60);
         ASSERT_EQ(done["status"], "succeeded") << done.dump();
-        // Killed before the store said succeeded: it runs again. The last windows are so close
-        // to the end that the store may say succeeded before SIGKILL lands: then it stays done.
-        EXPECT_TRUE(done["attempts"] == 2 ||
-                    (done["attempts"] == 1 && window.find("png") != std::string::npos))
+        // Killed before the store said succeeded: its units are all committed, so the restart
+        // merges them and writes the images again without rendering anything (the job does
+        // not start again). The last windows are so close to the end that the store may say
+        // succeeded before SIGKILL lands: then it stays done. A preview is also written while
+        // the units render: killed then, the job starts again from its committed units.
+        EXPECT_TRUE(done["attempts"] == 1 || (done["attempts"] == 2 && window == "preview.png"))
             << done.dump();
-        rerun += done["attempts"] == 2;
+        rerun += second.log_tail(100000).find("was running at shutdown") != std::string::npos;
         expect_same_images(fetch_images(second, id, dir), reference, window);
         EXPECT_EQ(second.list_all().size(), 1u);
         EXPECT_EQ(second.terminate(), 0);
     }
     std::printf(
-        "[          ] %zu kills at result writes: %d left a partial file, %d jobs ran "
+        "[          ] %zu kills at result writes: %d left a partial file, %d jobs merged "
         "again\n",
         windows.size(), mid_write, rerun);
 }

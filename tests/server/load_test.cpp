@@ -199,10 +199,12 @@ TEST(ServerLoad, HealthzAnswersWhileRendersUseEveryCore) {
     };
     print("idle", healthz_latencies(200));
 
+    // Two workers take two units of the job at once, each on every core.
     const int64_t a = job_id(server.submit(long_job()));
-    const int64_t b = job_id(server.submit(long_job()));
     server.wait_rendering(a);
-    server.wait_rendering(b);
+    server.metrics_when([](const PromText& m) {
+        return m.value("mist_units", {{"state", "leased"}}) == 2.0;
+    });
     std::atomic<bool> stop{false};
     std::atomic<int> other{0}, other_bad{0};
     std::vector<std::thread> busy;
@@ -218,11 +220,10 @@ TEST(ServerLoad, HealthzAnswersWhileRendersUseEveryCore) {
     const std::vector<double> loaded = healthz_latencies(300);
     stop = true;
     for (auto& t : busy) t.join();
-    print("2 renders on every core + 4 polling clients", loaded);
+    print("2 units on every core + 4 polling clients", loaded);
     std::printf("[          ] %d other requests meanwhile\n", other.load());
     EXPECT_EQ(other_bad, 0);
-    for (int64_t id : {a, b})
-        EXPECT_EQ(server.post("/v1/jobs/" + std::to_string(id) + ":cancel", "", "").status, 200);
+    EXPECT_EQ(server.post("/v1/jobs/" + std::to_string(a) + ":cancel", "", "").status, 200);
     EXPECT_EQ(server.terminate(), 0);
 }
 

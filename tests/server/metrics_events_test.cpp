@@ -126,7 +126,8 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     }
     for (const PromSample& s : m.samples)
         for (const auto& [label, value] : s.labels)
-            EXPECT_TRUE(label == "status" || label == "kind" || label == "le" || label == "version")
+            EXPECT_TRUE(label == "status" || label == "state" || label == "kind" || label == "le" ||
+                        label == "version")
                 << s.name << " has label " << label << " (job ids must not be labels)";
 
     EXPECT_EQ(m.value("mist_jobs_submitted_total"), 6.0);
@@ -146,10 +147,12 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     for (const char* kind : {"nan", "inf", "negative"})
         EXPECT_EQ(m.value("mist_invalid_samples_total", {{"kind", kind}}), 0.0) << kind;
     EXPECT_GE(m.value("mist_http_requests_total").value_or(0), double(requests));
+    // Every claimed unit looks its scene up; three scenes (the long Cornell box, the 16 px one
+    // and the quad) are built once each.
     const double hits = m.value("mist_scene_cache_hits_total").value_or(-1);
     const double misses = m.value("mist_scene_cache_misses_total").value_or(-1);
-    EXPECT_EQ(hits + misses, 5.0);
-    EXPECT_GE(hits, 2.0) << "the same Cornell box was built more than once";
+    EXPECT_EQ(hits + misses, m.value("mist_units_claimed_total").value_or(-2));
+    EXPECT_EQ(misses, 3.0) << "the same scene was built more than once";
     bool build_info = false;
     for (const PromSample& s : m.samples)
         if (s.name == "mist_build_info")
@@ -165,7 +168,8 @@ TEST(ServerMetrics, PrometheusTextMatchesWhatWasDone) {
     ASSERT_EQ(schema.status, 200) << schema.describe();
     const json sj = schema.json_body();
     for (const char* name : {"scene", "settings"}) {
-        std::ifstream file(source_dir() / "formats" / "schema" / (std::string(name) + ".schema.json"));
+        std::ifstream file(source_dir() / "formats" / "schema" /
+                           (std::string(name) + ".schema.json"));
         ASSERT_TRUE(file) << name;
         EXPECT_EQ(sj[name], json::parse(file))
             << "/v1/schema's " << name << " is not formats/schema/" << name << ".schema.json";

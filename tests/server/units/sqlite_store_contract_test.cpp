@@ -28,8 +28,8 @@ class SqliteContract : public ::testing::Test {
 
 const bool registered = [] {
     for (const store_contract::Case& c : store_contract::cases())
-        ::testing::RegisterTest("SqliteStoreContract", c.name, nullptr, nullptr, __FILE__,
-                                __LINE__, [c]() -> ::testing::Test* { return new SqliteContract(c); });
+        ::testing::RegisterTest("SqliteStoreContract", c.name, nullptr, nullptr, __FILE__, __LINE__,
+                                [c]() -> ::testing::Test* { return new SqliteContract(c); });
     return true;
 }();
 

@@ -29,8 +29,8 @@ void check_cover(const std::vector<WorkUnit>& units, int w, int h, uint32_t spp)
 }
 
 TEST(WorkUnits, CoverEveryPixelsSamplesOnceInSampleOrder) {
-    for (const auto& [w, h, spp] :
-         std::vector<std::tuple<int, int, uint32_t>>{{640, 480, 64}, {100, 37, 1000}, {16, 16, 1}}) {
+    for (const auto& [w, h, spp] : std::vector<std::tuple<int, int, uint32_t>>{
+             {640, 480, 64}, {100, 37, 1000}, {16, 16, 1}}) {
         for (const bool adaptive : {false, true}) {
             UnitSizing sizing;
             sizing.target_samples = 20000;
