@@ -79,15 +79,22 @@ std::string Metrics::render(const Gauges& g) const {
     header(out, "mist_units_claimed_total", "counter",
            "Work units claimed by this process's workers.");
     sample(out, "mist_units_claimed_total", units_claimed.load());
+    // The farm's unit counters live in the store (each worker's row), so that any serve
+    // reports those of every worker, remote ones included.
+    header(out, "mist_units_done_total", "counter", "Work units committed, by every worker.");
+    sample(out, "mist_units_done_total", uint64_t(g.farm.units_done));
+    header(out, "mist_unit_failures_total", "counter",
+           "Unit attempts that failed, by every worker.");
+    sample(out, "mist_unit_failures_total", uint64_t(g.farm.failures));
     header(out, "mist_unit_lease_expirations_total", "counter",
            "Claims that took a unit whose lease had expired (its worker was lost).");
-    sample(out, "mist_unit_lease_expirations_total", unit_lease_expirations.load());
+    sample(out, "mist_unit_lease_expirations_total", uint64_t(g.farm.lease_expirations));
     header(out, "mist_unit_leases_lost_total", "counter",
            "Heartbeats that found their unit's lease taken by another attempt.");
-    sample(out, "mist_unit_leases_lost_total", unit_leases_lost.load());
+    sample(out, "mist_unit_leases_lost_total", uint64_t(g.farm.leases_lost));
     header(out, "mist_unit_commits_refused_total", "counter",
            "Unit commits refused because the lease was no longer theirs (fencing).");
-    sample(out, "mist_unit_commits_refused_total", unit_commits_refused.load());
+    sample(out, "mist_unit_commits_refused_total", uint64_t(g.farm.commits_refused));
     unit_render_seconds.write(out, "mist_unit_render_seconds", "Render time of one work unit.");
     unit_commit_seconds.write(out, "mist_unit_commit_seconds",
                               "Time to commit one unit's film to the store.");

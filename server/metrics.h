@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "server/jobs/job.h"
+#include "server/store/job_store.h"
 
 namespace mist::server {
 
@@ -41,9 +42,6 @@ struct Metrics {
     Histogram job_duration_seconds{{0.1, 0.5, 1, 5, 10, 30, 60, 300, 1800, 3600, 14400}};
     // Work units, as this process's workers saw them.
     std::atomic<uint64_t> units_claimed{0};
-    std::atomic<uint64_t> unit_lease_expirations{0};  ///< claims that took an expired lease
-    std::atomic<uint64_t> unit_leases_lost{0};        ///< heartbeats that found the lease gone
-    std::atomic<uint64_t> unit_commits_refused{0};    ///< commits fenced off (a stale attempt)
     Histogram unit_render_seconds{{0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 300}};
     Histogram unit_commit_seconds{{0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5, 1}};
 
@@ -52,6 +50,7 @@ struct Metrics {
         size_t queue_depth = 0, running_jobs = 0, sse_streams = 0;
         size_t units_queued = 0, units_leased = 0, units_done = 0;
         size_t workers_alive = 0;
+        WorkerCounts farm;  ///< summed over every worker the store has seen
     };
     /// The whole exposition.
     std::string render(const Gauges& gauges) const;

@@ -73,19 +73,22 @@ mist_test_executable(mist_image_tests image ${MIST_IMAGE_TESTS})
 mist_test_executable(mist_cli_tests cli ${MIST_CLI_TESTS})
 mist_test_executable(mist_server_tests server ${MIST_SERVER_TESTS} ${MIST_SERVER_TEST_HELPERS})
 mist_test_executable(mist_stress_tests stress ${MIST_STRESS_TESTS} ${MIST_STRESS_TEST_HELPERS})
-# Each test starts its own server (own folder, socket and port: they run in parallel), about
-# 1 s; 60 s leaves room for a loaded machine.
-mist_test_executable(mist_farm_tests farm TIMEOUT 60 ${MIST_FARM_TESTS} ${MIST_FARM_TEST_HELPERS})
+# Each test starts its own PostgreSQL server (own folder, socket and port: they run in
+# parallel) and, for the farm's own tests, real mist serve and mist worker processes.
+mist_test_executable(mist_farm_tests farm TIMEOUT 120 ${MIST_FARM_TESTS} ${MIST_FARM_TEST_HELPERS}
+                     ${MIST_SERVER_TEST_HELPERS})
 # The stress suite runs the real binary for a few bad-input cases.
-foreach(t mist_cli_tests mist_server_tests mist_stress_tests)
+foreach(t mist_cli_tests mist_server_tests mist_stress_tests mist_farm_tests)
   if(TARGET ${t})
     add_dependencies(${t} mist)
     target_compile_definitions(${t} PRIVATE MIST_BINARY="$<TARGET_FILE:mist>")
   endif()
 endforeach()
-if(TARGET mist_server_tests)
-  target_link_libraries(mist_server_tests PRIVATE PkgConfig::HTTPLIB)
-endif()
+foreach(t mist_server_tests mist_farm_tests)
+  if(TARGET ${t})
+    target_link_libraries(${t} PRIVATE PkgConfig::HTTPLIB)
+  endif()
+endforeach()
 
 # Script tests: the layers' include direction (app -> server -> compare -> formats -> renderer)
 # with the check's own negative control (planted violations in a scratch tree must each be

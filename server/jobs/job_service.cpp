@@ -198,8 +198,10 @@ Metrics::Gauges JobService::gauges(size_t sse_streams) {
     g.units_queued = size_t(u.queued), g.units_leased = size_t(u.leased);
     g.units_done = size_t(u.done);
     const double now = unix_now();
-    for (const WorkerRecord& w : m_store->workers())
+    for (const WorkerRecord& w : m_store->workers()) {
         if (now - w.last_seen < kInProcessLeaseSeconds) ++g.workers_alive;
+        g.farm += w.counts;
+    }
     return g;
 }
 

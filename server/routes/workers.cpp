@@ -25,8 +25,11 @@ void register_worker_routes(HttpServer& s) {
                             {"started_at", timestamp_json(w.started_at)},
                             {"last_heartbeat", timestamp_json(w.last_seen)},
                             {"seconds_since_heartbeat", now - w.last_seen},
-                            {"units_done", w.units_done},
-                            {"failures", w.failures}});
+                            {"units_done", w.counts.units_done},
+                            {"failures", w.counts.failures},
+                            {"lease_expirations", w.counts.lease_expirations},
+                            {"commits_refused", w.counts.commits_refused},
+                            {"leases_lost", w.counts.leases_lost}});
         }
         send_json(res, 200, {{"workers", list}});
     });

@@ -40,13 +40,28 @@ struct WorkerInfo {
     bool comparisons = false;  ///< can run comparison units (they need the server's data folder)
 };
 
+/// What a worker counts, added up in its row: the farm's unit counters, whichever process
+/// (a serve's thread or a `mist worker`) saw them.
+struct WorkerCounts {
+    int64_t units_done = 0;
+    int64_t failures = 0;
+    int64_t lease_expirations = 0;  ///< claims that took over an expired lease
+    int64_t commits_refused = 0;    ///< commits fenced off: the lease had passed on
+    int64_t leases_lost = 0;        ///< heartbeats that found the lease passed on
+
+    void operator+=(const WorkerCounts& o) {
+        units_done += o.units_done, failures += o.failures;
+        lease_expirations += o.lease_expirations, commits_refused += o.commits_refused;
+        leases_lost += o.leases_lost;
+    }
+};
+
 struct WorkerRecord {
     WorkerInfo info;
     std::string current;  ///< "job/unit" being rendered, or empty
     double started_at = 0;
     double last_seen = 0;
-    int64_t units_done = 0;
-    int64_t failures = 0;
+    WorkerCounts counts;
 };
 
 /// A claimed unit: the job, the unit and the attempt the claim made, which fences the commit.
@@ -143,7 +158,7 @@ class JobStore {
     // --- workers ---
     /// Records that `worker` is alive, what it renders now, and counts to add.
     virtual void worker_seen(const WorkerInfo& worker, const std::string& current,
-                             int64_t units_done, int64_t failures) = 0;
+                             const WorkerCounts& add) = 0;
     virtual std::vector<WorkerRecord> workers() = 0;
     /// Names of the workers that rendered units of the job (for its resource).
     virtual std::vector<std::string> job_workers(int64_t job_id) = 0;

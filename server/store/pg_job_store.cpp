@@ -391,21 +391,27 @@ class PgJobStore final : public JobStore {
         });
     }
 
-    void worker_seen(const WorkerInfo& w, const std::string& current, int64_t units_done,
-                     int64_t failures) override {
+    void worker_seen(const WorkerInfo& w, const std::string& current,
+                     const WorkerCounts& add) override {
         run([&](PgConnection& c) {
             c.exec_params(
                 std::string("INSERT INTO mist_workers (name, host, threads, version, build,"
-                            " current, started_at, last_seen, units_done, failures)"
+                            " current, started_at, last_seen, units_done, failures,"
+                            " lease_expirations, commits_refused, leases_lost)"
                             " VALUES ($1, $2, $3, $4, $5, $6, ") +
                     kNow + ", " + kNow +
-                    ", $7, $8) ON CONFLICT (name) DO UPDATE SET host = excluded.host,"
-                    " threads = excluded.threads, version = excluded.version,"
-                    " build = excluded.build, current = excluded.current,"
-                    " last_seen = excluded.last_seen,"
+                    ", $7, $8, $9, $10, $11) ON CONFLICT (name) DO UPDATE SET"
+                    " host = excluded.host, threads = excluded.threads,"
+                    " version = excluded.version, build = excluded.build,"
+                    " current = excluded.current, last_seen = excluded.last_seen,"
                     " units_done = mist_workers.units_done + excluded.units_done,"
-                    " failures = mist_workers.failures + excluded.failures",
-                {w.name, w.host, w.threads, w.version, w.build, current, units_done, failures});
+                    " failures = mist_workers.failures + excluded.failures,"
+                    " lease_expirations = mist_workers.lease_expirations"
+                    "   + excluded.lease_expirations,"
+                    " commits_refused = mist_workers.commits_refused + excluded.commits_refused,"
+                    " leases_lost = mist_workers.leases_lost + excluded.leases_lost",
+                {w.name, w.host, w.threads, w.version, w.build, current, add.units_done,
+                 add.failures, add.lease_expirations, add.commits_refused, add.leases_lost});
             return 0;
         });
     }
@@ -414,7 +420,8 @@ class PgJobStore final : public JobStore {
         return run([&](PgConnection& c) {
             const PgResult r = c.exec(
                 "SELECT name, host, threads, version, build, current, started_at,"
-                " last_seen, units_done, failures FROM mist_workers ORDER BY name");
+                " last_seen, units_done, failures, lease_expirations, commits_refused,"
+                " leases_lost FROM mist_workers ORDER BY name");
             std::vector<WorkerRecord> out;
             for (int i = 0; i < r.rows(); ++i) {
                 WorkerRecord w;
@@ -426,8 +433,11 @@ class PgJobStore final : public JobStore {
                 w.current = r.text(i, 5);
                 w.started_at = r.float64(i, 6);
                 w.last_seen = r.float64(i, 7);
-                w.units_done = r.int64(i, 8);
-                w.failures = r.int64(i, 9);
+                w.counts.units_done = r.int64(i, 8);
+                w.counts.failures = r.int64(i, 9);
+                w.counts.lease_expirations = r.int64(i, 10);
+                w.counts.commits_refused = r.int64(i, 11);
+                w.counts.leases_lost = r.int64(i, 12);
                 out.push_back(std::move(w));
             }
             return out;
@@ -491,7 +501,10 @@ class PgJobStore final : public JobStore {
                 " name TEXT PRIMARY KEY, host TEXT NOT NULL, threads INTEGER NOT NULL,"
                 " version TEXT NOT NULL, build TEXT NOT NULL, current TEXT NOT NULL,"
                 " started_at DOUBLE PRECISION NOT NULL, last_seen DOUBLE PRECISION NOT NULL,"
-                " units_done BIGINT NOT NULL DEFAULT 0, failures BIGINT NOT NULL DEFAULT 0);"
+                " units_done BIGINT NOT NULL DEFAULT 0, failures BIGINT NOT NULL DEFAULT 0,"
+                " lease_expirations BIGINT NOT NULL DEFAULT 0,"
+                " commits_refused BIGINT NOT NULL DEFAULT 0,"
+                " leases_lost BIGINT NOT NULL DEFAULT 0);"
                 "CREATE TABLE IF NOT EXISTS mist_job_workers ("
                 " job_id BIGINT NOT NULL, worker TEXT NOT NULL,"
                 " units_done BIGINT NOT NULL DEFAULT 0, failures BIGINT NOT NULL DEFAULT 0,"

@@ -108,7 +108,10 @@ class SqliteJobStore final : public JobStore {
                     " name TEXT PRIMARY KEY, host TEXT NOT NULL, threads INTEGER NOT NULL,"
                     " version TEXT NOT NULL, build TEXT NOT NULL, current TEXT NOT NULL,"
                     " started_at REAL NOT NULL, last_seen REAL NOT NULL,"
-                    " units_done INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0);"
+                    " units_done INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0,"
+                    " lease_expirations INTEGER NOT NULL DEFAULT 0,"
+                    " commits_refused INTEGER NOT NULL DEFAULT 0,"
+                    " leases_lost INTEGER NOT NULL DEFAULT 0);"
                     "CREATE TABLE IF NOT EXISTS job_workers ("
                     " job_id INTEGER NOT NULL, worker TEXT NOT NULL,"
                     " units_done INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0,"
@@ -424,21 +427,26 @@ class SqliteJobStore final : public JobStore {
         st.step();
     }
 
-    void worker_seen(const WorkerInfo& w, const std::string& current, int64_t units_done,
-                     int64_t failures) override {
+    void worker_seen(const WorkerInfo& w, const std::string& current,
+                     const WorkerCounts& add) override {
         std::lock_guard lock(m_mutex);
         const double now = now_seconds();
         SqliteStatement st(
             m_db,
             "INSERT INTO workers (name, host, threads, version, build, current, started_at,"
-            " last_seen, units_done, failures) VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
+            " last_seen, units_done, failures, lease_expirations, commits_refused, leases_lost)"
+            " VALUES (?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?, ?)"
             " ON CONFLICT (name) DO UPDATE SET host = excluded.host, threads = excluded.threads,"
             " version = excluded.version, build = excluded.build, current = excluded.current,"
             " last_seen = excluded.last_seen, units_done = units_done + excluded.units_done,"
-            " failures = failures + excluded.failures");
+            " failures = failures + excluded.failures,"
+            " lease_expirations = lease_expirations + excluded.lease_expirations,"
+            " commits_refused = commits_refused + excluded.commits_refused,"
+            " leases_lost = leases_lost + excluded.leases_lost");
         st.bind(1, w.name).bind(2, w.host).bind(3, int64_t(w.threads)).bind(4, w.version);
         st.bind(5, w.build).bind(6, current).bind(7, now).bind(8, now);
-        st.bind(9, units_done).bind(10, failures);
+        st.bind(9, add.units_done).bind(10, add.failures).bind(11, add.lease_expirations);
+        st.bind(12, add.commits_refused).bind(13, add.leases_lost);
         st.step();
     }
 
@@ -446,7 +454,8 @@ class SqliteJobStore final : public JobStore {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db,
                           "SELECT name, host, threads, version, build, current, started_at,"
-                          " last_seen, units_done, failures FROM workers ORDER BY name");
+                          " last_seen, units_done, failures, lease_expirations, commits_refused,"
+                          " leases_lost FROM workers ORDER BY name");
         std::vector<WorkerRecord> out;
         while (q.step()) {
             WorkerRecord r;
@@ -458,8 +467,11 @@ class SqliteJobStore final : public JobStore {
             r.current = q.column_text(5);
             r.started_at = q.column_double(6);
             r.last_seen = q.column_double(7);
-            r.units_done = q.column_int(8);
-            r.failures = q.column_int(9);
+            r.counts.units_done = q.column_int(8);
+            r.counts.failures = q.column_int(9);
+            r.counts.lease_expirations = q.column_int(10);
+            r.counts.commits_refused = q.column_int(11);
+            r.counts.leases_lost = q.column_int(12);
             out.push_back(std::move(r));
         }
         return out;

@@ -32,8 +32,8 @@ std::string unit_name(const UnitLease& l) {
 class Heartbeat {
   public:
     Heartbeat(JobStore& store, const UnitLease& lease, double lease_seconds, RenderControl& control,
-              const std::atomic<bool>& stop, Metrics* metrics)
-        : m_thread([&store, lease, lease_seconds, &control, &stop, metrics, this] {
+              const std::atomic<bool>& stop)
+        : m_thread([&store, lease, lease_seconds, &control, &stop, this] {
               const double period = std::max(0.05, lease_seconds / 3);
               auto next_beat = Clock::now() + std::chrono::duration_cast<Clock::duration>(
                                                   std::chrono::duration<double>(period));
@@ -56,7 +56,6 @@ class Heartbeat {
                   if (state != LeaseState::Held) {
                       m_state = state;
                       control.cancel = true;
-                      if (metrics && state == LeaseState::Lost) metrics->unit_leases_lost++;
                       break;
                   }
               }
@@ -96,9 +95,10 @@ UnitWorker::UnitWorker(JobStore& store, UnitWorkerConfig config, SceneCache& sce
       m_metrics(metrics),
       m_hooks(std::move(hooks)) {}
 
-void UnitWorker::report(const std::string& current, int64_t done, int64_t failures) {
+void UnitWorker::report(const std::string& current) {
     try {
-        m_store.worker_seen(m_config.info, current, done, failures);
+        m_store.worker_seen(m_config.info, current, m_pending);
+        m_pending = {};
     } catch (const std::exception& e) {
         spdlog::debug("worker {}: cannot record its state: {}", m_config.info.name, e.what());
     }
@@ -122,7 +122,7 @@ void UnitWorker::run(const std::atomic<bool>& stop, const std::function<void(dou
         }
         if (worked) continue;
         if (seconds_since(last_seen) > m_config.lease_seconds / 3) {
-            report("", 0, 0);
+            report("");
             last_seen = Clock::now();
         }
         wait(m_config.idle_poll_seconds);
@@ -133,9 +133,9 @@ bool UnitWorker::work_once(const std::atomic<bool>& stop) {
     std::optional<ClaimedUnit> claimed =
         m_store.claim(m_config.info, m_config.lease_seconds, m_config.max_attempts);
     if (!claimed) return false;
+    if (claimed->took_expired) m_pending.lease_expirations++;
     if (m_metrics) {
         m_metrics->units_claimed++;
-        if (claimed->took_expired) m_metrics->unit_lease_expirations++;
         if (claimed->started_job)
             m_metrics->queue_wait_seconds.observe(claimed->job.started_at -
                                                   claimed->job.created_at);
@@ -143,7 +143,7 @@ bool UnitWorker::work_once(const std::atomic<bool>& stop) {
     if (claimed->took_expired)
         spdlog::warn("unit {}: its lease had expired; attempt {} on {}", unit_name(claimed->lease),
                      claimed->lease.attempt, m_config.info.name);
-    report(unit_name(claimed->lease), 0, 0);
+    report(unit_name(claimed->lease));
     RenderControl control;
     if (m_hooks.on_start) m_hooks.on_start(claimed->lease.job_id, &control);
     Outcome outcome = Outcome::Failed;
@@ -154,7 +154,10 @@ bool UnitWorker::work_once(const std::atomic<bool>& stop) {
         throw;
     }
     if (m_hooks.on_end) m_hooks.on_end(claimed->lease.job_id, &control);
-    report("", outcome == Outcome::Committed ? 1 : 0, outcome == Outcome::Failed ? 1 : 0);
+    m_pending.units_done += outcome == Outcome::Committed;
+    m_pending.failures += outcome == Outcome::Failed;
+    m_pending.commits_refused += outcome == Outcome::Refused;
+    report("");
     if (outcome == Outcome::Committed && m_hooks.on_commit)
         m_hooks.on_commit(claimed->lease.job_id);
     return true;
@@ -171,7 +174,7 @@ UnitWorker::Outcome UnitWorker::do_unit(const ClaimedUnit& claimed, RenderContro
         return Outcome::Failed;
     }
     std::optional<Heartbeat> beat;
-    beat.emplace(m_store, lease, m_config.lease_seconds, control, stop, m_metrics);
+    beat.emplace(m_store, lease, m_config.lease_seconds, control, stop);
     const ComparisonUnitResult r = m_hooks.run_comparison(claimed, control);
     const LeaseState state = beat->state();
     beat.reset();
@@ -183,10 +186,7 @@ UnitWorker::Outcome UnitWorker::do_unit(const ClaimedUnit& claimed, RenderContro
         m_store.fail_unit(lease, r.code, r.message, r.permanent, m_config.max_attempts);
         return Outcome::Failed;
     }
-    if (!m_store.commit(lease, r.output)) {
-        if (m_metrics) m_metrics->unit_commits_refused++;
-        return Outcome::Refused;
-    }
+    if (!m_store.commit(lease, r.output)) return Outcome::Refused;
     return Outcome::Committed;
 }
 
@@ -235,7 +235,7 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed, Rende
                                                     : tbb::this_task_arena::max_concurrency();
     tbb::task_arena arena(threads);
     std::optional<Heartbeat> beat;
-    beat.emplace(m_store, lease, m_config.lease_seconds, control, stop, m_metrics);
+    beat.emplace(m_store, lease, m_config.lease_seconds, control, stop);
     const auto start = Clock::now();
     RenderedUnit rendered;
     try {
@@ -255,6 +255,7 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed, Rende
     const double render_seconds = seconds_since(start);
     if (m_metrics) m_metrics->unit_render_seconds.observe(render_seconds);
     if (state == LeaseState::Canceled) return Outcome::Stopped;  // the job is over
+    if (state == LeaseState::Lost) m_pending.leases_lost++;
     if (rendered.result.stats.canceled || state == LeaseState::Lost) {
         if (state == LeaseState::Lost) {
             // Someone else holds the unit now; a commit would be refused, and is tried anyway
@@ -282,10 +283,22 @@ UnitWorker::Outcome UnitWorker::do_render_unit(const ClaimedUnit& claimed, Rende
     out.seconds = rendered.result.seconds;
     out.samples = int64_t(rendered.result.stats.samples);
     const auto commit_start = Clock::now();
-    const bool accepted = m_store.commit(lease, out);
+    // A rendered unit is worth committing once the store answers again (a database restart, a
+    // network cut): if the lease passed on meanwhile, the commit is refused, never merged twice.
+    bool accepted = false;
+    for (double wait = 0.1;; wait = std::min(5.0, wait * 2)) {
+        try {
+            accepted = m_store.commit(lease, out);
+            break;
+        } catch (const std::exception& e) {
+            if (stop) return Outcome::Stopped;
+            spdlog::warn("unit {}: cannot commit yet: {} (trying again in {:.1f} s)",
+                         unit_name(lease), e.what(), wait);
+            std::this_thread::sleep_for(std::chrono::duration<double>(wait));
+        }
+    }
     if (m_metrics) m_metrics->unit_commit_seconds.observe(seconds_since(commit_start));
     if (!accepted) {
-        if (m_metrics) m_metrics->unit_commits_refused++;
         spdlog::warn(
             "unit {}: commit of attempt {} refused (the lease had passed to another "
             "worker)",

@@ -68,13 +68,15 @@ class UnitWorker {
                     const std::atomic<bool>& stop);
     Outcome do_render_unit(const ClaimedUnit& claimed, RenderControl& control,
                            const std::atomic<bool>& stop);
-    void report(const std::string& current, int64_t done, int64_t failures);
+    /// Tells the store this worker is alive, what it renders, and the counts since last time.
+    void report(const std::string& current);
 
     JobStore& m_store;
     UnitWorkerConfig m_config;
     SceneCache& m_scenes;
     Metrics* m_metrics;
     Hooks m_hooks;
+    WorkerCounts m_pending;  ///< counted here, not yet in the store
 };
 
 }  // namespace mist::server

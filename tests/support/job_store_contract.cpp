@@ -212,15 +212,22 @@ void a_finished_job_stops_its_units(JobStore& store) {
 }
 
 void workers_are_listed_with_their_counts(JobStore& store) {
-    store.worker_seen(worker("w1"), "", 0, 0);
-    store.worker_seen(worker("w1"), "7/3", 2, 1);
-    store.worker_seen(worker("w2", "other"), "", 0, 0);
+    store.worker_seen(worker("w1"), "", {});
+    WorkerCounts add;
+    add.units_done = 2, add.failures = 1, add.lease_expirations = 3, add.commits_refused = 4;
+    add.leases_lost = 5;
+    store.worker_seen(worker("w1"), "7/3", add);
+    store.worker_seen(worker("w1"), "7/3", add);
+    store.worker_seen(worker("w2", "other"), "", {});
     const std::vector<WorkerRecord> w = store.workers();
     ASSERT_EQ(w.size(), 2u);
     EXPECT_EQ(w[0].info.name, "w1");
     EXPECT_EQ(w[0].current, "7/3");
-    EXPECT_EQ(w[0].units_done, 2);
-    EXPECT_EQ(w[0].failures, 1);
+    EXPECT_EQ(w[0].counts.units_done, 4);
+    EXPECT_EQ(w[0].counts.failures, 2);
+    EXPECT_EQ(w[0].counts.lease_expirations, 6);
+    EXPECT_EQ(w[0].counts.commits_refused, 8);
+    EXPECT_EQ(w[0].counts.leases_lost, 10);
     EXPECT_GT(w[0].last_seen, 0);
     EXPECT_EQ(w[1].info.build, "other");
 }
