@@ -58,6 +58,16 @@ void check_job_limits(const SceneDesc& scene, const RenderSettings& s, const Job
                                         std::to_string(limits.max_triangles)});
 }
 
+namespace {
+
+bool references_files(const json& scene) {
+    for (const json& o : scene.value("objects", json::array()))
+        if (o.is_object() && o.contains("file")) return true;
+    return false;
+}
+
+}  // namespace
+
 RequestScene parse_request_scene(const json& body, const SceneJsonOptions& options,
                                  std::vector<Diagnostic>& errors) {
     JsonReader r(errors);
@@ -74,6 +84,9 @@ RequestScene parse_request_scene(const json& body, const SceneJsonOptions& optio
             out.settings = std::move(s.settings);
             out.scene = body["scene"];
             out.scene.erase("settings");  // folded into the request's settings
+            // A job carries everything a worker needs, wherever it runs: meshes read from
+            // files (OBJ) are written into the stored scene, as mist convert writes them.
+            if (references_files(out.scene)) out.scene = scene_to_json(out.desc);
         } catch (const InputError& e) {
             prefix_diagnostics(e, "/scene", errors);
         }
