@@ -82,6 +82,7 @@ if(MIST_BUILD_BENCHMARKS)
   add_subdirectory(bench/micro)
   if(NOT MIST_SANITIZE AND NOT MIST_SANITIZE_THREAD AND NOT MIST_BUILD_FUZZERS)
     add_subdirectory(bench/embree-pathtracer)
+    add_subdirectory(bench/farm)
     # The wavefront probe compares the wavefront kernel with mist's own (x86-64 with AVX2 only).
     if(MIST_HAS_WAVEFRONT_KERNEL)
       add_subdirectory(bench/wavefront)

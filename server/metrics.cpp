@@ -98,6 +98,8 @@ std::string Metrics::render(const Gauges& g) const {
     unit_render_seconds.write(out, "mist_unit_render_seconds", "Render time of one work unit.");
     unit_commit_seconds.write(out, "mist_unit_commit_seconds",
                               "Time to commit one unit's film to the store.");
+    unit_claim_seconds.write(out, "mist_unit_claim_seconds",
+                             "Time of a claim that got a unit (this process's workers).");
     queue_wait_seconds.write(out, "mist_job_queue_wait_seconds",
                              "Time from submission to the start of rendering.");
     job_duration_seconds.write(out, "mist_job_duration_seconds",
@@ -119,6 +121,21 @@ std::string Metrics::render(const Gauges& g) const {
     sample(out, "mist_scene_cache_hits_total", scene_cache_hits.load());
     header(out, "mist_scene_cache_misses_total", "counter", "Work units that built their scene.");
     sample(out, "mist_scene_cache_misses_total", scene_cache_misses.load());
+    return out;
+}
+
+std::string Metrics::render_worker() const {
+    std::string out;
+    header(out, "mist_build_info", "gauge", "Build information.");
+    out += "mist_build_info{version=\"" MIST_VERSION "\"} 1\n";
+    header(out, "mist_units_claimed_total", "counter", "Work units this worker claimed.");
+    sample(out, "mist_units_claimed_total", units_claimed.load());
+    header(out, "mist_samples_total", "counter", "Camera samples in the units it committed.");
+    sample(out, "mist_samples_total", samples.load());
+    unit_render_seconds.write(out, "mist_unit_render_seconds", "Render time of one work unit.");
+    unit_claim_seconds.write(out, "mist_unit_claim_seconds", "Time of a claim that got a unit.");
+    unit_commit_seconds.write(out, "mist_unit_commit_seconds",
+                              "Time to commit one unit's film to the store.");
     return out;
 }
 

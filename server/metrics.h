@@ -43,6 +43,7 @@ struct Metrics {
     // Work units, as this process's workers saw them.
     std::atomic<uint64_t> units_claimed{0};
     Histogram unit_render_seconds{{0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10, 30, 60, 300}};
+    Histogram unit_claim_seconds{{0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5, 1}};
     Histogram unit_commit_seconds{{0.0005, 0.001, 0.0025, 0.005, 0.01, 0.025, 0.05, 0.1, 0.5, 1}};
 
     /// The gauges, read by the caller from the store.
@@ -54,6 +55,9 @@ struct Metrics {
     };
     /// The whole exposition.
     std::string render(const Gauges& gauges) const;
+    /// What a `mist worker` reports of itself: its units' render, claim and commit times and
+    /// the samples it committed.
+    std::string render_worker() const;
 };
 
 }  // namespace mist::server

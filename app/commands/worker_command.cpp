@@ -89,6 +89,9 @@ int run_worker(const WorkerOptions& opt) {
             res.set_content(ready ? "{\"status\":\"ready\"}" : "{\"status\":\"not ready\"}",
                             "application/json");
         });
+        health.Get("/metrics", [&](const httplib::Request&, httplib::Response& res) {
+            res.set_content(metrics.render_worker(), "text/plain; version=0.0.4; charset=utf-8");
+        });
         const int port =
             opt.health_port == 0
                 ? health.bind_to_any_port("127.0.0.1")
@@ -141,7 +144,8 @@ void add_worker_command(CLI::App& app, int& exit_code) {
         ->check(CLI::Range(0, 4096));
     cmd->add_option("--name", opt->name, "Name in /v1/workers (default host:pid)");
     cmd->add_option("--health-port", opt->health_port,
-                    "Serve /healthz and /readyz on this port (0 = any free port, printed)")
+                    "Serve /healthz, /readyz and /metrics on this port (0 = any free port, "
+                    "printed)")
         ->check(CLI::Range(0, 65535));
     cmd->add_option("--lease", opt->lease_seconds,
                     "Seconds a claimed unit is held without a heartbeat (default 30)")

@@ -130,9 +130,11 @@ void UnitWorker::run(const std::atomic<bool>& stop, const std::function<void(dou
 }
 
 bool UnitWorker::work_once(const std::atomic<bool>& stop) {
+    const auto claim_start = Clock::now();
     std::optional<ClaimedUnit> claimed =
         m_store.claim(m_config.info, m_config.lease_seconds, m_config.max_attempts);
     if (!claimed) return false;
+    if (m_metrics) m_metrics->unit_claim_seconds.observe(seconds_since(claim_start));
     if (claimed->took_expired) m_pending.lease_expirations++;
     if (m_metrics) {
         m_metrics->units_claimed++;

@@ -23,11 +23,11 @@ struct WorkUnit {
 };
 
 /// How large units are. A unit should be seconds of work: long enough that claiming and
-/// committing it (two short transactions) is a small share of its time, short enough that a
-/// lost unit costs little and a few workers share even a small job. The default tile is 64 px
-/// (a multiple of the renderer's 16 px tiles, so a tile's pixels render exactly as in a whole
-/// image) and a unit takes about 2^22 camera samples, a few seconds on one core for the
-/// course's scenes (docs/farm.md has the measurement).
+/// committing it (two short transactions, 4 ms together) is a small share of its time, short
+/// enough that a lost unit costs little and a few workers share even a small job. The default
+/// tile is 64 px (a multiple of the renderer's 16 px tiles, so a tile's pixels render exactly
+/// as in a whole image) and a unit takes about 2^22 camera samples: 1.5 s on one core for the
+/// Cornell box at depth 5, of which claim and commit take 0.6 % (bench/farm/results.json).
 struct UnitSizing {
     int tile = 64;
     int64_t target_samples = int64_t(1) << 22;
