@@ -413,6 +413,12 @@ bool PgConnection::ok() const {
     return m_conn && PQstatus(m_conn) == CONNECTION_OK;
 }
 
+bool PgConnection::in_transaction() const {
+    if (!m_conn) return false;
+    const PGTransactionStatusType s = PQtransactionStatus(m_conn);
+    return s == PQTRANS_INTRANS || s == PQTRANS_INERROR;
+}
+
 void PgConnection::reset() {
     if (!m_conn) throw error("PostgreSQL: not connected", "");
     if (!PQresetStart(m_conn))

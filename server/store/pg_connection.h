@@ -147,6 +147,8 @@ class PgConnection {
     /// PQstatus is CONNECTION_OK: the last exchange with the server worked. A connection the
     /// server dropped while idle still reads true until the next statement fails.
     bool ok() const;
+    /// Inside a transaction block, a failed one included (PQtransactionStatus).
+    bool in_transaction() const;
     /// Reconnects with the same parameters and timeout. Throws PgError (connection_lost) when
     /// that fails; the connection stays unusable then.
     void reset();

@@ -199,7 +199,10 @@ class PgJobStore final : public JobStore {
     bool writable() override {
         try {
             run([&](PgConnection& c) {
-                c.exec("BEGIN; DELETE FROM mist_probe; INSERT INTO mist_probe VALUES (1); COMMIT");
+                with_transaction(c, [](PgConnection& c) {
+                    c.exec("DELETE FROM mist_probe");
+                    c.exec("INSERT INTO mist_probe VALUES (1)");
+                });
                 return 0;
             });
             return true;
@@ -539,6 +542,9 @@ class PgJobStore final : public JobStore {
                 if (!m_conn.ok()) m_conn = PgConnection::connect(m_uri, kConnectTimeoutSeconds);
                 return fn(m_conn);
             } catch (const PgError& e) {
+                // Whatever failed, the connection is not left inside a failed transaction
+                // (every later statement would be refused with 25P02).
+                if (!e.connection_lost && m_conn.in_transaction()) pg_rollback_quietly(m_conn);
                 // Class 40 (a deadlock, a serialization failure): the transaction was rolled
                 // back whole, and running it again is what the server asks for.
                 if (e.sqlstate.rfind("40", 0) == 0 && attempt < 3) continue;
