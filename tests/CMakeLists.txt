@@ -71,7 +71,17 @@ mist_test_executable(mist_fast_tests fast ${MIST_FAST_TESTS})
 mist_test_executable(mist_statistical_tests statistical ${MIST_STAT_TESTS})
 mist_test_executable(mist_image_tests image ${MIST_IMAGE_TESTS})
 mist_test_executable(mist_cli_tests cli ${MIST_CLI_TESTS})
-mist_test_executable(mist_server_tests server ${MIST_SERVER_TESTS} ${MIST_SERVER_TEST_HELPERS})
+mist_test_executable(mist_server_tests server ${MIST_SERVER_TESTS} ${MIST_SERVER_TEST_HELPERS}
+                     ${CMAKE_CURRENT_SOURCE_DIR}/farm/support/pg_server.cpp)
+# The same HTTP suite against the farm's PostgreSQL store (each server its own PostgreSQL server):
+# ctest names pg:..., label farm. Tests of the embedded store's own mechanisms (its data folder's
+# lock, its disk faults, its restart recovery) skip themselves there; tests/farm/ holds their
+# farm counterparts.
+if(TARGET mist_server_tests)
+  gtest_discover_tests(mist_server_tests TEST_PREFIX "pg:"
+                       PROPERTIES LABELS farm ENVIRONMENT MIST_TEST_STORE=postgresql
+                       DISCOVERY_TIMEOUT 60)
+endif()
 mist_test_executable(mist_stress_tests stress ${MIST_STRESS_TESTS} ${MIST_STRESS_TEST_HELPERS})
 # Each test starts its own PostgreSQL server (own folder, socket and port: they run in
 # parallel) and, for the farm's own tests, real mist serve and mist worker processes.

@@ -1,4 +1,5 @@
 #include "tests/server/server_fixture.h"
+#include "tests/farm/support/pg_server.h"
 
 #include <arpa/inet.h>
 #include <fcntl.h>
@@ -99,6 +100,11 @@ std::string Reply::describe() const {
 
 // ---------------------------------------------------------------- MistServer
 
+bool testing_postgresql_store() {
+    const char* store = std::getenv("MIST_TEST_STORE");
+    return store && std::string(store) == "postgresql";
+}
+
 MistServer::MistServer(fs::path data_dir, std::vector<std::string> args)
     : m_data_dir(std::move(data_dir)),
       m_args(std::move(args)),
@@ -135,6 +141,13 @@ void MistServer::start() {
                                        m_data_dir.string(),
                                        "--scenes",
                                        m_scenes_dir.string()};
+    if (testing_postgresql_store()) {
+        if (!m_pg) {
+            m_pg = std::make_shared<PgServer>();
+            m_pg->start();
+        }
+        argv_s.insert(argv_s.end(), {"--store", m_pg->uri()});
+    }
     argv_s.insert(argv_s.end(), m_args.begin(), m_args.end());
     argv_s.insert(argv_s.begin(), m_launcher.begin(), m_launcher.end());
     std::vector<char*> argv;

@@ -12,6 +12,7 @@
 #include <filesystem>
 #include <functional>
 #include <map>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -44,6 +45,12 @@ struct Reply {
 };
 
 struct PromText;
+class PgServer;
+
+/// The server suite runs against the embedded store, and again (ctest names `pg:...`, label
+/// farm) with MIST_TEST_STORE=postgresql: each MistServer then has its own PostgreSQL server
+/// and runs `mist serve --store` on it, its --data folder holding only images.
+bool testing_postgresql_store();
 
 class MistServer {
   public:
@@ -51,6 +58,7 @@ class MistServer {
     /// --port 0, --data and --scenes are always given. The binary is MIST_BINARY, or the
     /// environment's MIST_SERVE_BINARY when set.
     explicit MistServer(std::filesystem::path data_dir, std::vector<std::string> args = {});
+    // (with testing_postgresql_store(), the first start() also starts its PostgreSQL server)
     ~MistServer();  ///< stops the process (SIGTERM, then SIGKILL): never leaves it behind
     MistServer(const MistServer&) = delete;
     MistServer& operator=(const MistServer&) = delete;
@@ -134,6 +142,7 @@ class MistServer {
     int m_starts = 0;
     double m_last_stop_seconds = 0;
     std::filesystem::path m_log;
+    std::shared_ptr<PgServer> m_pg;  ///< testing_postgresql_store() only
 };
 
 /// The numeric id of a job resource ("id" is a decimal string).
