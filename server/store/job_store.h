@@ -104,6 +104,12 @@ struct UnitFailure {
     std::string message;
 };
 
+/// One of a job's files (an image, a preview, a comparison's output): its name and bytes.
+struct JobFile {
+    std::string name;
+    std::string data;
+};
+
 class JobStore {
   public:
     virtual ~JobStore() = default;
@@ -119,6 +125,7 @@ class JobStore {
     virtual std::vector<JobRecord> list(const JobListQuery& query) = 0;
     /// Writes every mutable field of `job` (status, timestamps, progress, stats, error).
     virtual void update(const JobRecord& job) = 0;
+    /// Removes the job with its units and its files.
     virtual bool remove(int64_t id) = 0;
     /// Jobs that were queued or running: the work to resume after a restart.
     virtual std::vector<JobRecord> unfinished() = 0;
@@ -154,6 +161,16 @@ class JobStore {
     virtual std::optional<UnitOutput> unit_output(int64_t job_id, int unit) = 0;
     virtual std::optional<UnitFailure> unit_failure(int64_t job_id) = 0;
     virtual void remove_units(int64_t job_id) = 0;
+
+    // --- files ---
+    /// Stores `files` as the job's, each replacing the file of its name, in one transaction: a
+    /// reader sees all of them or none. Nothing is stored when the job is gone (deleted).
+    virtual void put_files(int64_t job_id, const std::vector<JobFile>& files) = 0;
+    void put_file(int64_t job_id, std::string name, std::string data) {
+        put_files(job_id, {JobFile{std::move(name), std::move(data)}});
+    }
+    /// The bytes of the job's file `name`; nullopt when it has none of that name.
+    virtual std::optional<std::string> get_file(int64_t job_id, const std::string& name) = 0;
 
     // --- workers ---
     /// Records that `worker` is alive, what it renders now, and counts to add.

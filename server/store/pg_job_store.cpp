@@ -168,10 +168,13 @@ class PgJobStore final : public JobStore {
     bool remove(int64_t id) override {
         return run([&](PgConnection& c) {
             return with_transaction(c, [&](PgConnection& c) {
+                // The job's row first: its lock waits for a put_files() that holds it, and the
+                // statements after it see the files that one stored.
+                const bool removed =
+                    c.exec_params("DELETE FROM mist_jobs WHERE id = $1", {id}).affected_rows() > 0;
                 for (const char* t : {"mist_units", "mist_job_workers", "mist_files"})
                     c.exec_params(std::string("DELETE FROM ") + t + " WHERE job_id = $1", {id});
-                return c.exec_params("DELETE FROM mist_jobs WHERE id = $1", {id}).affected_rows() >
-                       0;
+                return removed;
             });
         });
     }
@@ -388,6 +391,34 @@ class PgJobStore final : public JobStore {
         run([&](PgConnection& c) {
             c.exec_params("DELETE FROM mist_units WHERE job_id = $1", {job_id});
             return 0;
+        });
+    }
+
+    void put_files(int64_t job_id, const std::vector<JobFile>& files) override {
+        run([&](PgConnection& c) {
+            with_transaction(c, [&](PgConnection& c) {
+                // The job's row held against deletes (not updates) until the files are in: a
+                // remove() at the same time deletes them with the job, or has deleted the job
+                // and none are stored.
+                if (c.exec_params("SELECT 1 FROM mist_jobs WHERE id = $1 FOR KEY SHARE", {job_id})
+                        .rows() == 0)
+                    return;
+                for (const JobFile& f : files)
+                    c.exec_params(
+                        "INSERT INTO mist_files (job_id, name, data) VALUES ($1, $2, $3)"
+                        " ON CONFLICT (job_id, name) DO UPDATE SET data = excluded.data",
+                        {job_id, f.name, PgParam::bytes(f.data)});
+            });
+            return 0;
+        });
+    }
+
+    std::optional<std::string> get_file(int64_t job_id, const std::string& name) override {
+        return run([&](PgConnection& c) -> std::optional<std::string> {
+            const PgResult r = c.exec_params(
+                "SELECT data FROM mist_files WHERE job_id = $1 AND name = $2", {job_id, name});
+            if (r.rows() == 0) return std::nullopt;
+            return r.bytes(0, 0);
         });
     }
 

@@ -115,7 +115,13 @@ class SqliteJobStore final : public JobStore {
                     "CREATE TABLE IF NOT EXISTS job_workers ("
                     " job_id INTEGER NOT NULL, worker TEXT NOT NULL,"
                     " units_done INTEGER NOT NULL DEFAULT 0, failures INTEGER NOT NULL DEFAULT 0,"
-                    " PRIMARY KEY (job_id, worker))");
+                    " PRIMARY KEY (job_id, worker));"
+                    // An embedded server keeps its jobs' files in the data folder, where they
+                    // are written atomically in place (server/jobs/job_files.h); the table
+                    // gives the store interface one meaning on both backends.
+                    "CREATE TABLE IF NOT EXISTS files ("
+                    " job_id INTEGER NOT NULL, name TEXT NOT NULL, data BLOB NOT NULL,"
+                    " PRIMARY KEY (job_id, name))");
         migrate();
         // This process holds the data folder's lock: every lease in the file was an earlier
         // process's, and that process is gone.
@@ -223,7 +229,8 @@ class SqliteJobStore final : public JobStore {
         std::lock_guard lock(m_mutex);
         Transaction txn(m_db);
         for (const char* sql :
-             {"DELETE FROM units WHERE job_id = ?", "DELETE FROM job_workers WHERE job_id = ?"}) {
+             {"DELETE FROM units WHERE job_id = ?", "DELETE FROM job_workers WHERE job_id = ?",
+              "DELETE FROM files WHERE job_id = ?"}) {
             SqliteStatement st(m_db, sql);
             st.bind(1, id);
             st.step();
@@ -425,6 +432,31 @@ class SqliteJobStore final : public JobStore {
         SqliteStatement st(m_db, "DELETE FROM units WHERE job_id = ?");
         st.bind(1, job_id);
         st.step();
+    }
+
+    void put_files(int64_t job_id, const std::vector<JobFile>& files) override {
+        std::lock_guard lock(m_mutex);
+        Transaction txn(m_db);
+        SqliteStatement job(m_db, "SELECT 1 FROM jobs WHERE id = ?");
+        job.bind(1, job_id);
+        if (!job.step()) return;
+        SqliteStatement st(m_db,
+                           "INSERT INTO files (job_id, name, data) VALUES (?, ?, ?)"
+                           " ON CONFLICT (job_id, name) DO UPDATE SET data = excluded.data");
+        for (const JobFile& f : files) {
+            st.reset();
+            st.bind(1, job_id).bind(2, f.name).bind_blob(3, f.data);
+            st.step();
+        }
+        txn.commit();
+    }
+
+    std::optional<std::string> get_file(int64_t job_id, const std::string& name) override {
+        std::lock_guard lock(m_mutex);
+        SqliteStatement q(m_db, "SELECT data FROM files WHERE job_id = ? AND name = ?");
+        q.bind(1, job_id).bind(2, name);
+        if (!q.step()) return std::nullopt;
+        return q.column_text(0);
     }
 
     void worker_seen(const WorkerInfo& w, const std::string& current,

@@ -246,6 +246,27 @@ void unit_totals_count_unfinished_jobs(JobStore& store) {
     EXPECT_EQ(t.queued, 3);
 }
 
+void files_are_replaced_and_go_with_their_job(JobStore& store) {
+    const int64_t id = insert(store, job_named("a"), 1);
+    const int64_t other = insert(store, job_named("b"), 1);
+    EXPECT_FALSE(store.get_file(id, "image.png"));
+    const std::string bytes("\0\x01\xff\\x'", 6);  // a zero, high bytes, bytea escapes
+    store.put_files(id, {{"image.png", bytes}, {"preview.png", "first"}});
+    EXPECT_EQ(store.get_file(id, "image.png"), bytes);
+    EXPECT_EQ(store.get_file(id, "preview.png"), "first");
+    store.put_file(id, "preview.png", "second");
+    EXPECT_EQ(store.get_file(id, "preview.png"), "second");
+    store.put_file(id, "empty.json", "");
+    EXPECT_EQ(store.get_file(id, "empty.json"), "");
+    store.put_file(other, "image.png", "b's");
+    EXPECT_EQ(store.get_file(id, "image.png"), bytes) << "a file of another job replaced it";
+    EXPECT_TRUE(store.remove(id));
+    EXPECT_FALSE(store.get_file(id, "image.png"));
+    EXPECT_EQ(store.get_file(other, "image.png"), "b's");
+    store.put_file(id, "late.png", "x");
+    EXPECT_FALSE(store.get_file(id, "late.png")) << "a deleted job kept a file";
+}
+
 }  // namespace
 
 const std::vector<Case>& cases() {
@@ -264,6 +285,7 @@ const std::vector<Case>& cases() {
         {"AFinishedJobStopsItsUnits", a_finished_job_stops_its_units},
         {"WorkersAreListedWithTheirCounts", workers_are_listed_with_their_counts},
         {"UnitTotalsCountUnfinishedJobs", unit_totals_count_unfinished_jobs},
+        {"FilesAreReplacedAndGoWithTheirJob", files_are_replaced_and_go_with_their_job},
     };
     return all;
 }

@@ -1,7 +1,8 @@
 #pragma once
 // What every JobStore promises about work units (claim order, leases, fencing, retries, the
-// blocklist, workers), as plain functions over a fresh, empty store: each store's test binary
-// runs them against its backend (SQLite in the fast tests, PostgreSQL in the farm tests).
+// blocklist, workers) and jobs' files, as plain functions over a fresh, empty store: each store's
+// test binary runs them against its backend (SQLite in the fast tests, PostgreSQL in the farm
+// tests).
 #include <functional>
 #include <memory>
 #include <string>
