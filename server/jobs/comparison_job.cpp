@@ -84,6 +84,15 @@ ComparisonUnitResult JobService::run_comparison_unit(const ClaimedUnit& claimed,
     const JobRecord& job = claimed.job;
     const std::filesystem::path dir = job_dir(job.id);
     const std::filesystem::path checkpoint_dir = dir / "checkpoints";
+    // Where the reference job's image.exr is copied to when it is not a file here (a farm).
+    const std::filesystem::path reference_copy = dir / ".reference.exr";
+    struct RemoveCopy {
+        const std::filesystem::path& path;
+        ~RemoveCopy() {
+            std::error_code ec;
+            std::filesystem::remove(path, ec);
+        }
+    } remove_copy{reference_copy};
     const auto drop_checkpoints = [&] {
         std::error_code ec;
         std::filesystem::remove_all(checkpoint_dir, ec);
@@ -103,11 +112,13 @@ ComparisonUnitResult JobService::run_comparison_unit(const ClaimedUnit& claimed,
         const ComparisonJobRequest req = comparison_request_from_spec(job.spec, options);
         ComparisonRequest creq = req.to_comparison();
         if (req.reference_job > 0) {
-            creq.reference.file = job_dir(req.reference_job) / "image.exr";
             // Checked at submission too; it can have been deleted since.
-            if (!std::filesystem::exists(creq.reference.file))
+            const std::optional<std::filesystem::path> file =
+                m_files->local_path(req.reference_job, "image.exr", reference_copy);
+            if (!file)
                 throw InputError("/reference/job", "job " + std::to_string(req.reference_job) +
                                                        " has no image.exr any more");
+            creq.reference.file = *file;
         }
         creq.threads = m_config.render_threads > 0 ? m_config.render_threads
                                                    : tbb::this_task_arena::max_concurrency();
@@ -166,7 +177,8 @@ ComparisonUnitResult JobService::run_comparison_unit(const ClaimedUnit& claimed,
             out.kind = ComparisonUnitResult::Kind::Released;
             return out;
         }
-        write_comparison_outputs(dir, result);
+        write_comparison_outputs(m_files->staging_dir(job.id), result);
+        m_files->publish(job.id);  // before the commit: a comparison that succeeded has them
         drop_checkpoints();
         out.output.unit = claimed.lease.unit;
         out.output.stats = comparison_report_json(result);

@@ -35,8 +35,10 @@ JobService::JobService(const ServerConfig& config, Metrics& metrics)
     if (m_config.store_uri.empty()) {
         m_lock = std::make_unique<DataFolderLock>(m_config.data_dir);  // before the recovery
         m_store = open_sqlite_job_store((m_config.data_dir / "jobs.sqlite").string());
+        m_files = folder_job_files(m_config.data_dir / "jobs");
     } else {
         m_store = open_pg_job_store(m_config.store_uri);
+        m_files = store_job_files(*m_store, m_config.data_dir / "jobs");
         m_coordinator_lock = std::make_unique<CoordinatorLock>(m_config.store_uri);
     }
 }
@@ -246,8 +248,7 @@ JobService::Outcome JobService::remove(int64_t id) {
     std::optional<JobRecord> job = m_store->get(id);
     if (!job) return Outcome::NotFound;
     if (!is_finished(job->status)) return Outcome::Conflict;
-    std::error_code ec;
-    std::filesystem::remove_all(job_dir(id), ec);
+    m_files->remove(id);
     m_store->remove(id);
     spdlog::info("job {}: deleted", id);
     return Outcome::Ok;

@@ -18,6 +18,7 @@
 #include "renderer/film/film.h"
 #include "renderer/progressive.h"
 #include "renderer/render.h"
+#include "server/jobs/job_files.h"
 #include "server/metrics.h"
 #include "server/scene_cache.h"
 #include "server/server_config.h"
@@ -72,7 +73,10 @@ class JobService {
     /// Finished jobs only; removes the record and its files.
     Outcome remove(int64_t id);
 
+    /// This process's folder for a job: its files in embedded mode, scratch on a farm.
     std::filesystem::path job_dir(int64_t id) const;
+    /// The jobs' images, previews and comparison outputs, wherever this mode keeps them.
+    JobFiles& files() { return *m_files; }
     size_t queue_depth();
     size_t running_jobs();
     /// The metrics' gauges, from the store.
@@ -116,6 +120,7 @@ class JobService {
     Metrics& m_metrics;
     std::unique_ptr<DataFolderLock> m_lock;
     std::unique_ptr<JobStore> m_store;
+    std::unique_ptr<JobFiles> m_files;
     std::unique_ptr<CoordinatorLock> m_coordinator_lock;  ///< farm mode only
     SceneCache m_scene_cache{8};
 

@@ -68,13 +68,11 @@ void JobService::assemble_render(JobRecord& job, const UnitCounts& counts) {
         const uint32_t spp = uint32_t(req.settings.spp);
         job.units_done = counts.done;
         job.spp_done = job.pixels > 0 ? std::min<int64_t>(spp, counts.samples / job.pixels) : 0;
-        const std::filesystem::path dir = job_dir(job.id);
-        std::filesystem::create_directories(dir);
         const auto now = std::chrono::steady_clock::now();
         if (a.next < counts.total) {
             m_store->update(job);
             if (req.write_png && now - a.last_preview > std::chrono::milliseconds(500)) {
-                write_image_atomically(dir / "preview.png", a.film, req.settings.gamma);
+                m_files->write_preview(job.id, a.film, req.settings.gamma);
                 a.last_preview = now;
             }
             return;
@@ -97,12 +95,8 @@ void JobService::assemble_render(JobRecord& job, const UnitCounts& counts) {
             SceneCache::content_hash(req.scene.dump()),
             [&] { return std::shared_ptr<const Scene>(build_scene(req.desc)); }, hit);
         job.stats = render_stats_json(r, a.film, *scene, req.settings);
-        if (req.write_exr) write_image_atomically(dir / "image.exr", a.film, req.settings.gamma);
-        if (req.write_png) write_image_atomically(dir / "image.png", a.film, req.settings.gamma);
         // The final image replaces the preview.
-        std::error_code ec;
-        std::filesystem::remove(dir / "preview.png", ec);
-        if (req.write_png) std::filesystem::copy_file(dir / "image.png", dir / "preview.png", ec);
+        m_files->write_images(job.id, a.film, req.settings.gamma, req.write_exr, req.write_png);
         finish(job, JobStatus::Succeeded, "", "");
     } catch (const InputError& e) {
         finish(job, JobStatus::Failed, "invalid_scene", e.what());

@@ -73,7 +73,7 @@ void register_comparison_routes(HttpServer& s) {
                                        "the comparison is " + std::string(to_string(job->status)) +
                                            "; its outputs exist once it has succeeded");
                  const std::string file = req.matches[2].str();
-                 serve_file(s.jobs().job_dir(job->id) / file, content_type(file), res);
+                 serve_job_file(s, job->id, file, content_type(file), res);
              });
     http.Post(R"(/v1/comparisons/(\d+):cancel)",
               [&s](const httplib::Request& req, httplib::Response& res) {

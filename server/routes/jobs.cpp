@@ -68,16 +68,18 @@ void image(HttpServer& s, const httplib::Request& req, httplib::Response& res) {
     const std::string file = req.matches[2].str();
     const std::string type = file.ends_with(".exr") ? "image/x-exr" : "image/png";
     if (file == "preview.png") {
-        if (!std::filesystem::exists(s.jobs().job_dir(*id) / file))
+        const std::optional<std::string> preview = s.jobs().files().read(*id, file);
+        if (!preview)
             return send_error(res, 404, "not_ready",
                               "no preview yet: the first pass has not finished");
-        return serve_file(s.jobs().job_dir(*id) / file, type, res);
+        res.status = 200;
+        return res.set_content(*preview, type);
     }
     if (job->status != JobStatus::Succeeded)
         return send_error(res, 409, "not_ready",
                           "the job is " + std::string(to_string(job->status)) +
                               "; images exist once it has succeeded");
-    serve_file(s.jobs().job_dir(*id) / file, type, res);
+    serve_job_file(s, *id, file, type, res);
 }
 
 }  // namespace

@@ -1,8 +1,6 @@
 #include "server/routes/route_helpers.h"
 
 #include <cctype>
-#include <fstream>
-#include <sstream>
 
 #include "formats/scene_json.h"
 #include "server/error_response.h"
@@ -51,15 +49,12 @@ std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Re
     }
 }
 
-void serve_file(const std::filesystem::path& path, const std::string& type,
-                httplib::Response& res) {
-    std::ifstream f(path, std::ios::binary);
-    if (!f)
-        return send_error(res, 404, "not_found", path.filename().string() + " is not available");
-    std::ostringstream ss;
-    ss << f.rdbuf();
+void serve_job_file(HttpServer& s, int64_t id, const std::string& name, const std::string& type,
+                    httplib::Response& res) {
+    const std::optional<std::string> bytes = s.jobs().files().read(id, name);
+    if (!bytes) return send_error(res, 404, "not_found", name + " is not available");
     res.status = 200;
-    res.set_content(ss.str(), type);
+    res.set_content(*bytes, type);
 }
 
 std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, const char* kind) {

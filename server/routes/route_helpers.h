@@ -3,7 +3,6 @@
 #include <httplib.h>
 
 #include <cstdint>
-#include <filesystem>
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
@@ -19,8 +18,9 @@ std::optional<int64_t> route_job_id(const httplib::Request& req);
 void send_not_found(httplib::Response& res, const std::string& what);
 /// The request body as JSON; answers 415 / 400 itself and returns nullopt when it is not.
 std::optional<nlohmann::json> json_body(const httplib::Request& req, httplib::Response& res);
-/// 200 with the file's bytes, or 404 when it cannot be read.
-void serve_file(const std::filesystem::path& path, const std::string& type, httplib::Response& res);
+/// 200 with the bytes of job `id`'s file `name` (JobService::files), or 404 when it has none.
+void serve_job_file(HttpServer& s, int64_t id, const std::string& name, const std::string& type,
+                    httplib::Response& res);
 /// The record `id` when it is of `kind`: a comparison is not a job under /v1/jobs, and the reverse.
 std::optional<JobRecord> find_job(HttpServer& s, std::optional<int64_t> id, const char* kind);
 /// DELETE of a finished record and its files: 204, 404, or 409 while it has not finished.
