@@ -369,9 +369,23 @@ PgConnection PgConnection::connect(const std::string& uri, double timeout_second
     // blocking calls; this side's deadline (wait_connected) is the one callers see.
     const std::string libpq_timeout =
         timeout_seconds > 0 ? std::to_string(std::max(2, int(std::ceil(timeout_seconds)))) : "0";
+    // A store across a dead network (a partition, a host gone) never answers, and the kernel's
+    // own limits would hold a statement for minutes (about 15 of retransmissions, tcp_retries2)
+    // or, for an answer that never comes, hours (keepalive after 2 h idle), with the store's
+    // connection and a worker's unit waiting on it. So: data left unacknowledged for 10 s ends
+    // the connection (tcp_user_timeout, ms); a connection silent for 5 s is probed every 2 s
+    // (keepalives), which catches a statement that was delivered but whose answer is lost, and
+    // Linux ends a probed connection once tcp_user_timeout passes without an acknowledgement, so
+    // a dead peer is found within about 11 s either way. A slow statement is not cut: the
+    // server's kernel acknowledges data and probes while PostgreSQL works. 10 s is a third of
+    // the default 30 s lease and long next to the retransmissions of a LAN's brief loss
+    // (a few hundred ms).
     // Entries before the expanded dbname can be overridden by the URI, those after cannot.
-    const char* keys[] = {"application_name", "dbname", "connect_timeout", nullptr};
-    const char* values[] = {"mist", uri.c_str(), libpq_timeout.c_str(), nullptr};
+    const char* keys[] = {"application_name", "tcp_user_timeout",    "keepalives",
+                          "keepalives_idle",  "keepalives_interval", "keepalives_count",
+                          "dbname",           "connect_timeout",     nullptr};
+    const char* values[] = {"mist", "10000", "1", "5", "2", "3", uri.c_str(), libpq_timeout.c_str(),
+                            nullptr};
     PgConnection conn(PQconnectStartParams(keys, values, 1), redact_store_uri(uri),
                       uri_secrets(uri), timeout_seconds);
     if (!conn.m_conn)

@@ -127,8 +127,11 @@ class PgConnection {
     /// giving up after `timeout_seconds` (fractions count; 0 or less: no limit). The wait is
     /// this side's, over libpq's asynchronous connect, since libpq's own connect_timeout counts
     /// whole seconds, at least 2; the URI's connect_timeout is replaced by this one. Sets
-    /// application_name=mist unless the URI names one. Throws PgError (connection_lost, no
-    /// SQLSTATE) with libpq's reason and the redacted URI.
+    /// application_name=mist, and TCP limits that end the connection about 10 s after the
+    /// network to the server dies (tcp_user_timeout=10000, keepalives=1, keepalives_idle=5,
+    /// keepalives_interval=2, keepalives_count=3), unless the URI sets them: a statement on such
+    /// a connection fails with connection_lost instead of blocking for minutes. Throws PgError
+    /// (connection_lost, no SQLSTATE) with libpq's reason and the redacted URI.
     static PgConnection connect(const std::string& uri, double timeout_seconds);
 
     PgConnection() = default;

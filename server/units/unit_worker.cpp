@@ -60,6 +60,10 @@ class Heartbeat {
                   }
               }
           }) {}
+    /// Waits for a beat in flight. One on a dead network returns within the connection's TCP
+    /// limits (about 10 s, PgConnection::connect) plus one reconnect attempt; leaving it
+    /// behind would not bring the commit sooner, since the store's one connection is busy
+    /// until it returns.
     ~Heartbeat() {
         {
             std::lock_guard lock(m_mutex);

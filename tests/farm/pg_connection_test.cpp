@@ -6,6 +6,7 @@
 #include <arpa/inet.h>
 #include <gtest/gtest.h>
 #include <netinet/in.h>
+#include <netinet/tcp.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
 #include <unistd.h>
@@ -337,6 +338,57 @@ TEST_F(PgConnectionTest, TerminatedSessionIsLostButATimeoutIsNot) {
     ASSERT_TRUE(seen.has_value()) << "pg_sleep was not interrupted";
     EXPECT_EQ(seen->sqlstate, "57P01") << seen->what();
     EXPECT_TRUE(seen->connection_lost);
+}
+
+/// The TCP options that bound how long a dead peer goes unnoticed, read off this process's socket
+/// connected to 127.0.0.1:`port` (nullopt when there is none).
+struct TcpLimits {
+    int user_timeout_ms = -1, keepalive = -1, idle_s = -1, interval_s = -1, count = -1;
+};
+std::optional<TcpLimits> tcp_limits_of_socket_to(int port) {
+    for (int fd = 0; fd < 1024; ++fd) {
+        sockaddr_in peer{};
+        socklen_t len = sizeof peer;
+        if (getpeername(fd, reinterpret_cast<sockaddr*>(&peer), &len) != 0 ||
+            peer.sin_family != AF_INET || ntohs(peer.sin_port) != port)
+            continue;
+        TcpLimits t;
+        const auto get = [fd](int level, int name, int& out) {
+            socklen_t n = sizeof out;
+            if (getsockopt(fd, level, name, &out, &n) != 0) out = -1;
+        };
+        get(IPPROTO_TCP, TCP_USER_TIMEOUT, t.user_timeout_ms);
+        get(SOL_SOCKET, SO_KEEPALIVE, t.keepalive);
+        get(IPPROTO_TCP, TCP_KEEPIDLE, t.idle_s);
+        get(IPPROTO_TCP, TCP_KEEPINTVL, t.interval_s);
+        get(IPPROTO_TCP, TCP_KEEPCNT, t.count);
+        return t;
+    }
+    return std::nullopt;
+}
+
+// A partitioned network fails a statement in about 10 s instead of the kernel's minutes
+// (tests/farm/partition_test.cpp shows it); a URI's own values win.
+TEST_F(PgConnectionTest, TcpLimitsAreSetUnlessTheUriSetsItsOwn) {
+    {
+        PgConnection conn = connect();
+        const std::optional<TcpLimits> t = tcp_limits_of_socket_to(server.port());
+        ASSERT_TRUE(t.has_value()) << "no socket to port " << server.port();
+        EXPECT_EQ(t->user_timeout_ms, 10000);
+        EXPECT_EQ(t->keepalive, 1);
+        EXPECT_EQ(t->idle_s, 5);
+        EXPECT_EQ(t->interval_s, 2);
+        EXPECT_EQ(t->count, 3);
+    }
+    PgConnection own = PgConnection::connect(
+        server.uri() + "?tcp_user_timeout=30000&keepalives_idle=60&keepalives_count=9", 5);
+    EXPECT_EQ(own.exec("SELECT 1").int64(0, 0), 1);
+    const std::optional<TcpLimits> t = tcp_limits_of_socket_to(server.port());
+    ASSERT_TRUE(t.has_value()) << "no socket to port " << server.port();
+    EXPECT_EQ(t->user_timeout_ms, 30000);
+    EXPECT_EQ(t->idle_s, 60);
+    EXPECT_EQ(t->count, 9);
+    EXPECT_EQ(t->interval_s, 2);
 }
 
 // ---------------------------------------------------------------- crashes and reconnecting
