@@ -23,23 +23,6 @@ json farm_job(int spp = 24) {
     return cornell_job(96, 64, spp, 3);
 }
 
-/// 64 x 64 at 2048 spp of unbounded paths, in kSlowUnits: 16 units of a fraction of a second.
-json slow_job() {
-    return cornell_job(64, 64, 2048, -1);
-}
-
-/// The image the embedded server makes of `job` with the same unit sizes.
-ImageData embedded_image(const json& job, const fs::path& dir,
-                         const std::vector<std::string>& units = kSmallUnits) {
-    std::vector<std::string> args = {"--workers", "1", "--threads", "2"};
-    args.insert(args.end(), units.begin(), units.end());
-    MistServer embedded(dir / "embedded", args);
-    embedded.start();
-    const int64_t id = job_id(embedded.submit(job));
-    EXPECT_EQ(embedded.wait_finished(id, 60)["status"], "succeeded");
-    return job_image(embedded, id, dir);
-}
-
 TEST(Farm, ImagesAreBitIdenticalForOneTwoAndFourWorkersAndTheEmbeddedServer) {
     Farm farm("bits");
     MistServer& serve = farm.add_serve();

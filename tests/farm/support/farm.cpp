@@ -26,12 +26,15 @@ MistServer& Farm::add_serve(std::vector<std::string> args) {
     return *m_serves.back();
 }
 
-WorkerProcess& Farm::add_worker(const std::string& name, std::vector<std::string> args) {
+WorkerProcess& Farm::add_worker(const std::string& name, std::vector<std::string> args,
+                                const WorkerLaunch& launch) {
     if (std::find(args.begin(), args.end(), "--threads") == args.end())
         args.insert(args.end(), {"--threads", "1"});
     if (std::find(args.begin(), args.end(), "--lease") == args.end())
         args.insert(args.end(), {"--lease", "1.5"});
-    m_workers.push_back(std::make_unique<WorkerProcess>(m_pg.uri(), name, args, m_dir));
+    m_workers.push_back(std::make_unique<WorkerProcess>(
+        launch.store_uri.empty() ? m_pg.uri() : launch.store_uri, name, args, m_dir));
+    m_workers.back()->set_launcher(launch.launcher);
     m_workers.back()->start();
     return *m_workers.back();
 }
@@ -39,6 +42,21 @@ WorkerProcess& Farm::add_worker(const std::string& name, std::vector<std::string
 void Farm::stop_workers() {
     for (auto& w : m_workers) w->terminate();
     m_workers.clear();
+}
+
+json slow_job() {
+    return cornell_job(64, 64, 2048, -1);
+}
+
+ImageData embedded_image(const json& job, const std::filesystem::path& dir,
+                         const std::vector<std::string>& units) {
+    std::vector<std::string> args = {"--workers", "1", "--threads", "2"};
+    args.insert(args.end(), units.begin(), units.end());
+    MistServer embedded(dir / "embedded", args);
+    embedded.start();
+    const int64_t id = job_id(embedded.submit(job));
+    EXPECT_EQ(embedded.wait_finished(id, 60)["status"], "succeeded");
+    return job_image(embedded, id, dir);
 }
 
 ImageData job_image(const MistServer& server, int64_t id, const std::filesystem::path& scratch) {

@@ -1,7 +1,7 @@
 #pragma once
 // A whole farm for a test: a throwaway PostgreSQL server, `mist serve --store` coordinators and
-// `mist worker` processes, all real, with the helpers the farm tests share (images by id,
-// waiting on /v1/workers).
+// `mist worker` processes, all real, with the helpers the farm tests share (the slow job and the
+// embedded server's image of a job, images by id, waiting on /v1/workers).
 #include <gtest/gtest.h>
 
 #include <memory>
@@ -23,6 +23,12 @@ inline const std::vector<std::string> kSmallUnits = {"--unit-tile", "32", "--uni
 inline const std::vector<std::string> kSlowUnits = {"--unit-tile", "32", "--unit-samples",
                                                     "524288"};
 
+/// Where Farm::add_worker runs a worker and how it reaches the store.
+struct WorkerLaunch {
+    std::string store_uri;              ///< empty: the farm's pg().uri()
+    std::vector<std::string> launcher;  ///< run under it (WorkerProcess::set_launcher)
+};
+
 class Farm {
   public:
     explicit Farm(const std::string& name, PgServerOptions pg_options = {});
@@ -32,7 +38,8 @@ class Farm {
     /// A `mist serve --store` (not started): --workers 0 and kSmallUnits unless `args` say.
     MistServer& add_serve(std::vector<std::string> args = {});
     /// A started `mist worker`: 1 thread and a 1.5 s lease unless `args` say otherwise.
-    WorkerProcess& add_worker(const std::string& name, std::vector<std::string> args = {});
+    WorkerProcess& add_worker(const std::string& name, std::vector<std::string> args = {},
+                              const WorkerLaunch& launch = {});
     MistServer& serve(size_t i = 0) { return *m_serves.at(i); }
     std::vector<std::unique_ptr<WorkerProcess>>& workers() { return m_workers; }
     void stop_workers();
@@ -44,6 +51,12 @@ class Farm {
     std::vector<std::unique_ptr<WorkerProcess>> m_workers;
 };
 
+/// 64 x 64 at 2048 spp of unbounded paths, in kSlowUnits: 16 units of a fraction of a second.
+json slow_job();
+/// The image the embedded server makes of `job` with the same unit sizes (a scratch server
+/// under `dir`).
+ImageData embedded_image(const json& job, const std::filesystem::path& dir,
+                         const std::vector<std::string>& units = kSmallUnits);
 /// image.exr of a succeeded job, decoded.
 ImageData job_image(const MistServer& server, int64_t id, const std::filesystem::path& scratch);
 /// Every channel of every pixel equal, bit for bit; the first difference otherwise.

@@ -183,7 +183,11 @@ PgServer::~PgServer() {
 }
 
 std::string PgServer::uri() const {
-    const std::string h = host().find(':') != std::string::npos ? "[" + host() + "]" : host();
+    return uri_at(host());
+}
+
+std::string PgServer::uri_at(const std::string& address) const {
+    const std::string h = address.find(':') != std::string::npos ? "[" + address + "]" : address;
     return "postgresql://" + percent_encode(m_user) + ":" + percent_encode(m_password) + "@" + h +
            ":" + std::to_string(m_port) + "/" + percent_encode(database());
 }

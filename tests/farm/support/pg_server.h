@@ -54,6 +54,8 @@ class PgServer {
 
     /// postgresql://user:password@host:port/database over TCP (the password percent-encoded).
     std::string uri() const;
+    /// uri() with `address` instead of the first listen address (another one of them, say).
+    std::string uri_at(const std::string& address) const;
     /// The same without the password, for PGPASSWORD and password-file tests.
     std::string uri_without_password() const;
     /// Over the Unix socket in socket_dir(): postgresql:///database?host=DIR&port=PORT&user=USER.

@@ -26,6 +26,23 @@ const char* mist_binary() {
     return binary && *binary ? binary : MIST_BINARY;
 }
 
+/// Every thread of `pid` is stopped (state T in /proc/PID/task/TID/stat).
+bool all_threads_stopped(pid_t pid) {
+    std::error_code ec;
+    const std::filesystem::path tasks = "/proc/" + std::to_string(pid) + "/task";
+    for (const auto& e : std::filesystem::directory_iterator(tasks, ec)) {
+        std::ifstream f(e.path() / "stat");
+        std::string stat;
+        std::getline(f, stat);
+        // pid (comm) state ...: comm may hold spaces and parentheses, the last ')' ends it.
+        const size_t close = stat.rfind(')');
+        if (close == std::string::npos || close + 2 >= stat.size()) continue;  // thread gone
+        const char state = stat[close + 2];
+        if (state != 'T' && state != 't') return false;
+    }
+    return !ec;
+}
+
 /// fork + exec of `argv`, stdout to a pipe (returned), stderr to `log_fd` (or the pipe).
 pid_t spawn(std::vector<std::string> argv_s, int log_fd, int& stdout_fd) {
     std::vector<char*> argv;
@@ -132,7 +149,13 @@ void WorkerProcess::kill9() {
 }
 
 void WorkerProcess::freeze() {
-    if (m_pid > 0) ::kill(m_pid, SIGSTOP);
+    if (m_pid <= 0) return;
+    ::kill(m_pid, SIGSTOP);
+    // The signal stops each thread when it next runs: one busy on another core runs on a moment
+    // after kill() returns.
+    const double deadline = now_s() + 2;
+    while (!all_threads_stopped(m_pid) && now_s() < deadline)
+        std::this_thread::sleep_for(std::chrono::milliseconds(1));
 }
 
 void WorkerProcess::thaw() {

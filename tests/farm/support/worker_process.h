@@ -23,8 +23,10 @@ class WorkerProcess {
     /// SIGTERM and wait (SIGKILL after `timeout_s`); the exit status, or 128 + signal.
     int terminate(double timeout_s = 10);
     void kill9();
-    void freeze();  ///< SIGSTOP
-    void thaw();    ///< SIGCONT
+    /// SIGSTOP; returns once every thread of it has stopped (or after 2 s), so that it sends
+    /// nothing more after this returns.
+    void freeze();
+    void thaw();  ///< SIGCONT
     bool running() const { return m_pid > 0; }
     pid_t pid() const { return m_pid; }
     const std::string& name() const { return m_name; }
