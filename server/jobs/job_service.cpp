@@ -83,7 +83,12 @@ void JobService::start() {
     // The worker that commits a unit merges it before it claims the next, so that a job
     // finishes before a worker of this process starts the next one.
     hooks.on_commit = [this](int64_t job) {
-        if (!m_coordinator_lock || m_coordinator_lock->held()) coordinate(job);
+        try {
+            if (!m_coordinator_lock || m_coordinator_lock->held()) coordinate(job);
+        } catch (const std::exception& e) {
+            // The unit is committed; the coordinator's next round merges it.
+            spdlog::warn("job {}: cannot merge yet: {}", job, e.what());
+        }
     };
     hooks.run_comparison = [this](const ClaimedUnit& c, RenderControl& control) {
         return run_comparison_unit(c, control);

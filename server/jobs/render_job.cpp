@@ -98,6 +98,8 @@ void JobService::assemble_render(JobRecord& job, const UnitCounts& counts) {
         // The final image replaces the preview.
         m_files->write_images(job.id, a.film, req.settings.gamma, req.write_exr, req.write_png);
         finish(job, JobStatus::Succeeded, "", "");
+    } catch (const StoreUnavailable&) {
+        throw;  // the store is away (a database restarting): the next round merges again
     } catch (const InputError& e) {
         finish(job, JobStatus::Failed, "invalid_scene", e.what());
     } catch (const std::exception& e) {

@@ -17,7 +17,7 @@ bool CoordinatorLock::try_hold() {
             m_conn.exec("SELECT 1");
             return true;
         }
-        if (!m_conn.ok()) m_conn = PgConnection::connect(m_uri, 5);
+        if (!m_conn.ok()) m_conn = connect_farm_session(m_uri, 5);
         const PgResult r =
             m_conn.exec_params("SELECT pg_try_advisory_lock($1)", {kCoordinatorLockKey});
         m_held = r.text(0, 0) == "t";

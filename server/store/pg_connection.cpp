@@ -605,4 +605,16 @@ PgConnection connect_with_backoff(const std::string& uri, const std::function<bo
     }
 }
 
+PgConnection connect_farm_session(const std::string& uri, double timeout_seconds) {
+    PgConnection c = PgConnection::connect(uri, timeout_seconds);
+    // The client side's limits (connect() above), mirrored on the server's socket; and a
+    // transaction left open by a client that vanished mid-way is ended after 30 s (every store
+    // transaction takes milliseconds).
+    c.exec(
+        "SET tcp_keepalives_idle = 5; SET tcp_keepalives_interval = 2;"
+        " SET tcp_keepalives_count = 3; SET tcp_user_timeout = 10000;"
+        " SET idle_in_transaction_session_timeout = 30000");
+    return c;
+}
+
 }  // namespace mist::server

@@ -172,6 +172,12 @@ class PgConnection {
     double m_timeout_seconds = 0;
 };
 
+/// A connection of the farm's store or coordinator: connect(), then the session settings that
+/// let the server, too, find a dead peer in seconds. Without them the server keeps a cut
+/// worker's session (and its row locks, which SKIP LOCKED claims pass by) or a cut
+/// coordinator's advisory lock for the kernel's default keepalive time, two hours.
+PgConnection connect_farm_session(const std::string& uri, double timeout_seconds);
+
 /// `uri` with its password replaced by *** wherever it is given: URI userinfo
 /// (postgresql://user:***@host/db), a `password=` query parameter, a keyword/value `password=`
 /// (quoted or not). Anything else is kept as written; a URI without password comes back as is.

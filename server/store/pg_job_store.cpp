@@ -23,7 +23,7 @@ constexpr int64_t kSchemaLockKey = 0x6d697374'00000001;  // "mist", 1
 constexpr int kSchemaVersion = 1;
 
 constexpr const char* kColumns =
-    "id, name, status, priority, spec, COALESCE(idempotency_key, ''), body_hash, created_at,"
+    "id, name, status, priority, spec, COALESCE(idempotency_key, ''::bytea), body_hash, created_at,"
     " started_at, finished_at, attempts, spp_done, spp_total, stats, error_code, error_message,"
     " kind, units_done, units_total, build, pixels";
 
@@ -34,7 +34,7 @@ JobRecord read_job(const PgResult& r, int row) {
     j.status = job_status_from_string(r.text(row, 2)).value_or(JobStatus::Failed);
     j.priority = int(r.int64(row, 3));
     j.spec = nlohmann::json::parse(r.text(row, 4), nullptr, false);
-    j.idempotency_key = r.text(row, 5);
+    j.idempotency_key = r.bytes(row, 5);
     j.body_hash = r.text(row, 6);
     j.created_at = r.float64(row, 7);
     j.started_at = r.float64(row, 8);
@@ -75,7 +75,7 @@ UnitCounts read_counts(const PgResult& r) {
 class PgJobStore final : public JobStore {
   public:
     explicit PgJobStore(std::string uri) : m_uri(std::move(uri)) {
-        m_conn = PgConnection::connect(m_uri, kConnectTimeoutSeconds);
+        m_conn = connect_farm_session(m_uri, kConnectTimeoutSeconds);
         create_schema();
     }
 
@@ -88,7 +88,7 @@ class PgJobStore final : public JobStore {
                     const PgResult r =
                         c.exec_params(std::string("SELECT ") + kColumns +
                                           " FROM mist_jobs WHERE idempotency_key = $1",
-                                      {job.idempotency_key});
+                                      {PgParam::bytes(job.idempotency_key)});
                     if (r.rows() > 0) {
                         existed = true;
                         return read_job(r, 0);
@@ -100,7 +100,8 @@ class PgJobStore final : public JobStore {
                     " body_hash, created_at, spp_total, kind, units_total, pixels)"
                     " VALUES ($1, $2, $3, $4, $5, $6, $7, $8, $9, $10, $11) RETURNING id",
                     {job.name, std::string(to_string(job.status)), job.priority, job.spec.dump(),
-                     job.idempotency_key.empty() ? PgParam(nullptr) : PgParam(job.idempotency_key),
+                     job.idempotency_key.empty() ? PgParam(nullptr)
+                                                 : PgParam::bytes(job.idempotency_key),
                      job.body_hash, job.created_at, job.spp_total, job.kind, job.units_total,
                      job.pixels});
                 job.id = r.int64(0, 0);
@@ -128,7 +129,7 @@ class PgJobStore final : public JobStore {
         return run([&](PgConnection& c) -> std::optional<JobRecord> {
             const PgResult r = c.exec_params(
                 std::string("SELECT ") + kColumns + " FROM mist_jobs WHERE idempotency_key = $1",
-                {key});
+                {PgParam::bytes(key)});
             if (r.rows() == 0) return std::nullopt;
             return read_job(r, 0);
         });
@@ -510,7 +511,7 @@ class PgJobStore final : public JobStore {
                 " id BIGSERIAL PRIMARY KEY, kind TEXT NOT NULL DEFAULT 'render',"
                 " name TEXT NOT NULL DEFAULT '', status TEXT NOT NULL,"
                 " priority INTEGER NOT NULL DEFAULT 0, spec TEXT NOT NULL,"
-                " idempotency_key TEXT UNIQUE, body_hash TEXT NOT NULL DEFAULT '',"
+                " idempotency_key BYTEA UNIQUE, body_hash TEXT NOT NULL DEFAULT '',"
                 " created_at DOUBLE PRECISION NOT NULL,"
                 " started_at DOUBLE PRECISION NOT NULL DEFAULT 0,"
                 " finished_at DOUBLE PRECISION NOT NULL DEFAULT 0,"
@@ -570,7 +571,7 @@ class PgJobStore final : public JobStore {
         std::lock_guard lock(m_mutex);
         for (int attempt = 0;; ++attempt) {
             try {
-                if (!m_conn.ok()) m_conn = PgConnection::connect(m_uri, kConnectTimeoutSeconds);
+                if (!m_conn.ok()) m_conn = connect_farm_session(m_uri, kConnectTimeoutSeconds);
                 return fn(m_conn);
             } catch (const PgError& e) {
                 // Whatever failed, the connection is not left inside a failed transaction

@@ -288,6 +288,9 @@ TEST(ServerComparisons, CancelWhileRunning) {
 // reference and the strategy's completed passes are not rendered again), and its checkpoint
 // files are gone once it has succeeded.
 TEST(ServerComparisons, ResumesFromItsCheckpointsAfterAShutdown) {
+    if (testing_postgresql_store())
+        GTEST_SKIP() << "a restart on the same data folder; on a farm, another serve takes over "
+                        "(tests/farm/)";
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
     server.start();
@@ -318,6 +321,9 @@ TEST(ServerComparisons, ResumesFromItsCheckpointsAfterAShutdown) {
 // A comparison that fails after a restart (here: its reference job's image is gone) will not go
 // on: its checkpoints go with it instead of staying on disk until the job is deleted.
 TEST(ServerComparisons, FailingAfterARestartDropsItsCheckpoints) {
+    if (testing_postgresql_store())
+        GTEST_SKIP() << "a restart on the same data folder; on a farm, another serve takes over "
+                        "(tests/farm/)";
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
     server.start();
@@ -344,6 +350,9 @@ TEST(ServerComparisons, FailingAfterARestartDropsItsCheckpoints) {
 }
 
 TEST(ServerComparisons, FinishesAfterKill9AndRestart) {
+    if (testing_postgresql_store())
+        GTEST_SKIP() << "a restart on the same data folder; on a farm, another serve takes over "
+                        "(tests/farm/)";
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
     server.start();

@@ -33,6 +33,9 @@ int samples_channel_min(const MistServer& server, int64_t id, const fs::path& fi
 }
 
 TEST(ServerDurability, KillNineWithJobsQueuedAndRunningLosesNothing) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the embedded store's restart recovery and folder lock; on a farm, tests/farm/";
     const fs::path dir = fresh_test_dir();
     const std::vector<std::string> args = {"--workers", "1", "--threads", "1"};
     MistServer first(dir / "data", args);
@@ -109,6 +112,9 @@ TEST(ServerDurability, KillNineWithJobsQueuedAndRunningLosesNothing) {
 }
 
 TEST(ServerDurability, SigtermStopsGracefullyAndTheRunningJobRunsAgain) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the embedded store's restart recovery and folder lock; on a farm, tests/farm/";
     const fs::path dir = fresh_test_dir();
     const std::vector<std::string> args = {"--workers", "1", "--threads", "1"};
     MistServer first(dir / "data", args);
@@ -173,6 +179,9 @@ namespace {
 // render them twice; two on one port would split the connections (Debian's cpp-httplib sets
 // SO_REUSEPORT: both bound, found by trying it). Both are refused at start, with a message.
 TEST(ServerDurability, ASecondServerOnTheSameDataFolderOrPortRefusesToStart) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the embedded store's restart recovery and folder lock; on a farm, tests/farm/";
     const fs::path dir = fresh_test_dir();
     MistServer first(dir / "data");
     first.start();

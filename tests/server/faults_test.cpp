@@ -113,6 +113,9 @@ bool kill_when_written(MistServer& server, const fs::path& job_dir, const std::s
 }
 
 TEST(ServerFaults, KillNineWhileResultsAreWrittenLosesAndCorruptsNothing) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the data folder's disk faults; on a farm, tests/farm/store_faults_test.cpp";
     const fs::path dir = fresh_test_dir();
     const std::vector<std::string> args = {"--workers", "1", "--threads", "1"};
     // 160x160: the EXR (mean, variance, samples) takes a few milliseconds to write.
@@ -167,6 +170,9 @@ TEST(ServerFaults, KillNineWhileResultsAreWrittenLosesAndCorruptsNothing) {
 }
 
 TEST(ServerFaults, KillNineAtRandomMomentsAmongManySmallJobs) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the data folder's disk faults; on a farm, tests/farm/store_faults_test.cpp";
     const fs::path dir = fresh_test_dir();
     const std::vector<std::string> args = {"--workers", "2", "--threads", "1"};
     const std::vector<json> specs = {cornell_job(48, 48, 2, 2), cornell_job(64, 32, 1, 3),
@@ -216,6 +222,9 @@ TEST(ServerFaults, KillNineAtRandomMomentsAmongManySmallJobs) {
 }
 
 TEST(ServerFaults, FullImageDiskFailsTheJobWithAReasonAndTheServerKeepsServing) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the data folder's disk faults; on a farm, tests/farm/store_faults_test.cpp";
     if (!can_mount()) GTEST_SKIP() << "needs root (CAP_SYS_ADMIN) for a private tmpfs";
     const fs::path dir = fresh_test_dir();
     MistServer server(dir / "data", {"--workers", "1", "--threads", "1"});
@@ -256,6 +265,9 @@ TEST(ServerFaults, FullImageDiskFailsTheJobWithAReasonAndTheServerKeepsServing) 
 }
 
 TEST(ServerFaults, FullStoreDiskRefusesNewJobsWith507AndRecovers) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the data folder's disk faults; on a farm, tests/farm/store_faults_test.cpp";
     if (!can_mount()) GTEST_SKIP() << "needs root (CAP_SYS_ADMIN) for a private tmpfs";
     const fs::path dir = fresh_test_dir();
     const fs::path data = dir / "data";
@@ -314,6 +326,9 @@ TEST(ServerFaults, FullStoreDiskRefusesNewJobsWith507AndRecovers) {
 // cannot turn read-only under a running server's job store. What can: its image folder (a
 // read-only bind mount laid over DATA/jobs while it runs), and the whole folder at start.
 TEST(ServerFaults, ReadOnlyDataFolderFailsJobsWithAReasonAndLosesNothing) {
+    if (testing_postgresql_store())
+        GTEST_SKIP()
+            << "the data folder's disk faults; on a farm, tests/farm/store_faults_test.cpp";
     if (!can_mount()) GTEST_SKIP() << "needs root (CAP_SYS_ADMIN) for a read-only bind mount";
     const fs::path dir = fresh_test_dir();
     const fs::path data = dir / "data";

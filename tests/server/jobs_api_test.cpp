@@ -388,8 +388,13 @@ TEST(ServerJobs, DeleteFinishedJobsOnlyAndNeverReuseIds) {
     const int64_t b = job_id(server.submit(cornell_job(16, 16, 1)));
     server.wait_status(a, "succeeded");
     server.wait_status(b, "succeeded");
+    // On the PostgreSQL store the images live in the database (tests/farm/ checks them there).
+    const bool folder = !testing_postgresql_store();
     const fs::path b_dir = dir / "data" / "jobs" / std::to_string(b);
-    EXPECT_TRUE(fs::exists(b_dir / "image.exr")) << "images are not where the server keeps them";
+    if (folder) {
+        EXPECT_TRUE(fs::exists(b_dir / "image.exr"))
+            << "images are not where the server keeps them";
+    }
 
     Reply r = server.del("/v1/jobs/" + std::to_string(b));
     EXPECT_EQ(r.status, 204) << r.describe();
@@ -397,7 +402,9 @@ TEST(ServerJobs, DeleteFinishedJobsOnlyAndNeverReuseIds) {
     EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(b)).status, 404);
     EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(b) + "/image.exr").status, 404);
     EXPECT_EQ(server.del("/v1/jobs/" + std::to_string(b)).status, 404);
-    EXPECT_FALSE(fs::exists(b_dir)) << "files of a deleted job are left behind";
+    if (folder) {
+        EXPECT_FALSE(fs::exists(b_dir)) << "files of a deleted job are left behind";
+    }
     EXPECT_EQ(server.get("/v1/jobs/" + std::to_string(a)).status, 200)
         << "deleting one job touched another";
 
