@@ -62,7 +62,9 @@ TEST(FarmStoreFaults, AFullDiskAnswers507AndRecovers) {
     if (!private_mounts()) GTEST_SKIP() << "needs CAP_SYS_ADMIN for a private tmpfs";
     Farm farm("full-disk");
     // The jobs' and units' tables on a 2 MiB tmpfs tablespace; everything else on the disk.
-    const fs::path small = farm.dir() / "small-tablespace";
+    // It lies in the server's own folder: the postgres user may not pass through the test's
+    // (CI's clone is in a folder only root enters).
+    const fs::path small = farm.pg().data_dir().parent_path() / "small-tablespace";
     fs::create_directories(small);
     ASSERT_EQ(mount("mist-full", small.c_str(), "tmpfs", 0, "size=2m,mode=0700"), 0);
     ASSERT_EQ(run_command("chown postgres " + small.string()).exit_code, 0);
