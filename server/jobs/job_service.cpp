@@ -59,6 +59,13 @@ void JobService::start() {
                 m_store->update(job);
                 spdlog::info("job {}: was running at shutdown; queued again", job.id);
             }
+            // A crash between a job's last commit and its images leaves it queued with every
+            // unit in and nothing to claim: it is merged now.
+            try {
+                coordinate(job.id);
+            } catch (const std::exception& e) {
+                spdlog::warn("job {}: cannot merge yet: {}", job.id, e.what());
+            }
         }
     }
     UnitWorker::Hooks hooks;
@@ -358,7 +365,7 @@ void JobService::coordinate_loop() {
         try {
             // On a farm one serve coordinates; the others are standbys until its lock is free.
             if (!m_coordinator_lock || m_coordinator_lock->try_hold())
-                for (const JobRecord& job : m_store->unfinished()) coordinate(job.id);
+                for (const int64_t id : m_store->job_ids(JobStatus::Running)) coordinate(id);
         } catch (const std::exception& e) {
             spdlog::warn("coordinator: {}", e.what());
         }

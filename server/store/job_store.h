@@ -130,6 +130,8 @@ class JobStore {
     /// Jobs that were queued or running: the work to resume after a restart.
     virtual std::vector<JobRecord> unfinished() = 0;
     virtual int64_t count_jobs(JobStatus status) = 0;
+    /// Ids of the jobs in `status`, oldest first (the coordinator's round: no specs read).
+    virtual std::vector<int64_t> job_ids(JobStatus status) = 0;
     /// True when a write to the store succeeds now (readiness).
     virtual bool writable() = 0;
 

@@ -191,6 +191,17 @@ class PgJobStore final : public JobStore {
         });
     }
 
+    std::vector<int64_t> job_ids(JobStatus status) override {
+        return run([&](PgConnection& c) {
+            const PgResult r =
+                c.exec_params("SELECT id FROM mist_jobs WHERE status = $1 ORDER BY id",
+                              {std::string(to_string(status))});
+            std::vector<int64_t> out;
+            for (int i = 0; i < r.rows(); ++i) out.push_back(r.int64(i, 0));
+            return out;
+        });
+    }
+
     int64_t count_jobs(JobStatus status) override {
         return run([&](PgConnection& c) {
             return c

@@ -243,6 +243,15 @@ class SqliteJobStore final : public JobStore {
         return removed;
     }
 
+    std::vector<int64_t> job_ids(JobStatus status) override {
+        std::lock_guard lock(m_mutex);
+        SqliteStatement q(m_db, "SELECT id FROM jobs WHERE status = ? ORDER BY id");
+        q.bind(1, std::string(to_string(status)));
+        std::vector<int64_t> out;
+        while (q.step()) out.push_back(q.column_int(0));
+        return out;
+    }
+
     int64_t count_jobs(JobStatus status) override {
         std::lock_guard lock(m_mutex);
         SqliteStatement q(m_db, "SELECT COUNT(*) FROM jobs WHERE status = ?");

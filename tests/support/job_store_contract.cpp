@@ -70,6 +70,8 @@ void units_are_stored_with_their_job(JobStore& store) {
     EXPECT_EQ(again.id, stored.id);
     EXPECT_EQ(store.unit_counts(stored.id).total, 3);
     EXPECT_EQ(store.count_jobs(JobStatus::Queued), 1);
+    EXPECT_EQ(store.job_ids(JobStatus::Queued), std::vector<int64_t>{stored.id});
+    EXPECT_TRUE(store.job_ids(JobStatus::Running).empty());
 }
 
 void claims_follow_priority_then_age_then_unit(JobStore& store) {
