@@ -16,12 +16,11 @@ namespace mist::test {
 namespace {
 
 PgServer& shared_server() {
-    static PgServer* server = [] {
-        auto* s = new PgServer();
-        s->start();
-        return s;
-    }();
-    return *server;
+    // Destroyed when the test process exits, which stops the server and removes its folder.
+    static PgServer server;
+    static const bool started = (server.start(), true);
+    (void)started;
+    return server;
 }
 
 /// A store on an empty database: the tables of the case before are dropped.

@@ -100,7 +100,10 @@ TEST(FarmStoreFaults, AFullDiskAnswers507AndRecovers) {
     farm.add_worker("w");
     EXPECT_EQ(serve.wait_finished(job_id(ok.json_body()), 60)["status"], "succeeded");
     admin = server::PgConnection();
-    farm.pg().stop();  // before the tmpfs goes with this process's namespace
+    // The server stops before its tablespace's tmpfs is unmounted, so that the server's folder
+    // can then be removed whole.
+    farm.pg().stop();
+    umount(small.c_str());
 }
 
 }  // namespace
